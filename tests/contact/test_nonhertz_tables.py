@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 import pytest
+from conformal import worn_root_wheel
 from reference_data import reference_rows
 
 from wearsim.contact.geometry import WheelsetOnTrack, contact_table, displacement_grid
@@ -28,7 +29,7 @@ from wearsim.contact.kp_tables import (
     kp_table,
 )
 from wearsim.contact.nonhertz import MAX_PATCHES, WheelOverRail, wheel_patches
-from wearsim.profiles.profile import Profile, s1002, uic60
+from wearsim.profiles.profile import s1002, uic60
 
 E, NU = 210e9, 0.28
 T_YW, T_W, T_HL, T_P = (KP_STRIP_FIELDS.index(f) for f in
@@ -60,12 +61,11 @@ def test_tabulated_force_matches_the_patch_search_between_levels(tables):
     interpolated between the tabulated approaches is the patch search's within 1 %."""
     wheel, rail, setup, geo, kp = tables
     over = WheelOverRail(wheel, rail, setup, 1)
-    b0 = setup.running_circle_half_distance
     for dy in (3e-3, 6e-3):
         k = _node(kp, dy)
         for w in (22e-6, 62e-6, 90e-6, 127e-6, 200e-6):
-            patches = wheel_patches(over, kp.dy[k], geo.roll[k] + w / (2 * b0),
-                                    geo.z_axle[k] + w / 2, youngs_modulus=E, poisson_ratio=NU,
+            patches = wheel_patches(over, kp.dy[k], geo.roll[k],
+                                    geo.z_axle[k] + w, youngs_modulus=E, poisson_ratio=NU,
                                     m=kp.m, n=kp.n)
             direct = sum(p.Fn for p in patches)
             assert _force(kp, 1, kp.normal_force, k, w) == pytest.approx(direct, rel=0.01)
@@ -111,7 +111,8 @@ def test_conformal_zone_contact_point_moves_without_a_jump(tables):
 def test_tabulated_contact_point_against_contact(tables):
     """The loaded contact point from the tables against CONTACT's (right wheel, 100 kN),
     Δy = 0..6 mm; CONTACT's wheel coordinate is positive towards the field
-    (y_wearsim = -y_CONTACT on the right wheel, as test_patches.py)."""
+    (y_wearsim = -y_CONTACT on the right wheel, as test_patches.py). Tolerance: the
+    issue's 1 mm for the reference point on the wheel."""
     wheel, rail, setup, geo, kp = tables
     rows = reference_rows("contact", "m1_S1002_UIC60_wheelset_Fz100kN.csv")
     ref = {float(r["y_ws_mm"]): r for r in rows if r["side"] == "right"}
@@ -119,7 +120,9 @@ def test_tabulated_contact_point_against_contact(tables):
     for dy_mm in range(7):
         _, y = _loaded_point(kp, 1, _node(kp, dy_mm * 1e-3), 1e5)
         errors.append(y * 1e3 + float(ref[dy_mm]["ycp_wheel_mm"]))
-    assert np.max(np.abs(errors)) < 0.6  # measured 0.48 mm (at Δy = 2 mm)
+    # measured 0.61 mm (at Δy = 2 mm); 0.48 mm when the tables' approach rolled the
+    # wheelset about its other wheel (the dynamics' approach is vertical, kp_tables)
+    assert np.max(np.abs(errors)) < 1.0
 
 
 def test_approach_inverts_the_force(tables):
@@ -134,18 +137,6 @@ def test_approach_inverts_the_force(tables):
             pytest.approx(N, rel=1e-9)
 
 
-def _worn_root_wheel(wheel, rail, setup, dy0: float = 6e-3, level: float = 5e-5):
-    """S1002 worn at its flange root to the rail's gauge corner (the case of
-    test_patches.py): where the rigid gap of the right wheel at Δy0 is below ``level``, the
-    wheel is cut back to a constant gap ``level`` (a conformal band about 4 mm wide)."""
-    geo = contact_table((wheel, wheel), (rail, rail), setup, np.array([-dy0, 0.0, dy0]))
-    gap = WheelOverRail(wheel, rail, setup, 1).section(wheel.y, dy0, geo.roll[2],
-                                                       geo.z_axle[2])["gap"]
-    wear = np.clip(level - np.nan_to_num(gap, nan=1.0), 0.0, None)
-    wear[wheel.y < 0.0] = 0.0  # the flange side only
-    return Profile("wheel", wheel.y, wheel.z - wear, name="S1002 worn at the root")
-
-
 def test_worn_conformal_root_one_continuous_patch_through_the_tables():
     """The issue's conformal case through the tables: on the worn root (50 kN per wheel,
     Δy = 5.6-6.2 mm in the table's 0.05 mm steps) the rigid contact point jumps by more
@@ -154,7 +145,7 @@ def test_worn_conformal_root_one_continuous_patch_through_the_tables():
     search of the loaded wheelset alone, test_patches.py: 0.56 mm)."""
     wheel, rail = s1002(), uic60()
     setup = WheelsetOnTrack(rail_inclination=1 / 40)
-    worn = _worn_root_wheel(wheel, rail, setup)
+    worn = worn_root_wheel(wheel, rail, setup)
     geo = contact_table((worn, worn), (rail, rail), setup, displacement_grid(dy_max=0.0065))
     kp = kp_table(geo, (worn, worn), (rail, rail), youngs_modulus=E, poisson_ratio=NU)
     ks = np.flatnonzero((kp.dy > 5.6e-3 - 1e-9) & (kp.dy < 6.2e-3 + 1e-9))

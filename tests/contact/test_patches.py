@@ -24,11 +24,12 @@ import math
 
 import numpy as np
 import pytest
+from conformal import worn_root_wheel
 from reference_data import reference_rows
 
 from wearsim.cli import main
 from wearsim.contact.geometry import WheelsetOnTrack
-from wearsim.contact.wheelset import loaded_hertz, loaded_kp, rigid_pose
+from wearsim.contact.wheelset import loaded_hertz, loaded_kp
 from wearsim.profiles.profile import s1002, uic60
 
 E, NU = 210e9, 0.28
@@ -177,28 +178,13 @@ def test_cli_bad_input_exits_2(args, field, capsys):
     assert field in err and "Traceback" not in err
 
 
-def _worn_root_wheel(wheel, rail, setup, dy0: float = 6e-3, level: float = 5e-5):
-    """S1002 worn at its flange root to the rail's gauge corner: where the rigid gap of the
-    right wheel at Δy0 is below ``level``, the wheel is cut back to a constant gap ``level``
-    (a conformal band about 4 mm wide, 50 µm deep)."""
-    from wearsim.contact.nonhertz import WheelOverRail
-    from wearsim.profiles.profile import Profile
-
-    table, k = rigid_pose((wheel, wheel), (rail, rail), setup, dy0)
-    gap = WheelOverRail(wheel, rail, setup, 1).section(wheel.y, dy0, table.roll[k],
-                                                       table.z_axle[k])["gap"]
-    wear = np.clip(level - np.nan_to_num(gap, nan=1.0), 0.0, None)
-    wear[wheel.y < 0.0] = 0.0  # the flange side only
-    return Profile("wheel", wheel.y, wheel.z - wear, name="S1002 worn at the root")
-
-
 def test_conformal_flange_root_gives_one_continuous_patch():
     """On the worn, conformal root the rigid contact point of Hertz jumps by about 4 mm between
     two displacements 0.05 mm apart; the Kik-Piotrowski patch is one patch whose reference
     point moves continuously (measured: at most 0.56 mm per 0.05 mm, against 3.9 mm)."""
     wheel, rail = s1002(), uic60()
     setup = WheelsetOnTrack(rail_inclination=1 / 40)
-    worn = _worn_root_wheel(wheel, rail, setup)
+    worn = worn_root_wheel(wheel, rail, setup)
     path = {"hertz": [], "kp": []}
     for dy in np.arange(5.6, 6.2001, 0.05) * 1e-3:
         for name, solve in (("hertz", loaded_hertz), ("kp", loaded_kp)):

@@ -102,8 +102,8 @@ def test_patch_lies_where_the_patch_search_puts_it(kp):
     w = kp_approach_nb(table.wheel_force[1], table.approach, table.dy[0],
                        table.dy[1] - table.dy[0], table.dy[k], N)
     over = WheelOverRail(wheel, rail, setup, 1)
-    (patch,) = wheel_patches(over, table.dy[k], geo.roll[k] + w / (2 * 0.75),
-                             geo.z_axle[k] + w / 2, youngs_modulus=E, poisson_ratio=NU,
+    (patch,) = wheel_patches(over, table.dy[k], geo.roll[k],
+                             geo.z_axle[k] + w, youngs_modulus=E, poisson_ratio=NU,
                              m=table.m, n=table.n)
     assert patch.Fn == pytest.approx(N, rel=0.01)
     found = y_ref[0, 0, 1][np.isfinite(y_ref[0, 0, 1])]
@@ -122,7 +122,8 @@ def _sliding_history(geo, N: float, creep: float, duration: float = 3.0, dt: flo
     t = dt * np.arange(n)
     zeros = np.zeros((n, 4))
     sim = SimulationResult(time=t, distance=V * t, points=hist, Y=np.zeros((n, 4, 2)),
-                           Q=np.zeros((n, 4, 2)), wheelset_y=zeros, wheelset_yaw=zeros,
+                           Q=np.zeros((n, 4, 2)), wheelset_dy=zeros, wheelset_y=zeros,
+                           wheelset_yaw=zeros,
                            wheelset_spin=zeros, bodies=np.zeros((n, 3, 4)), track_y=zeros,
                            state=np.zeros((n, 1)), unloaded=np.zeros((n, 4, 2), bool),
                            speed=V, time_step=5e-4, total_mass=1.0)
@@ -158,7 +159,7 @@ def test_pipelines_on_kp_patches_match_the_hand_calculation(kp):
     w = kp_approach_nb(table.wheel_force[0], table.approach, table.dy[0],
                        table.dy[1] - table.dy[0], table.dy[k], N)
     over = WheelOverRail(wheel, rail, setup, 0)
-    patches = wheel_patches(over, 0.0, geo.roll[k] - w / (2 * 0.75), geo.z_axle[k] + w / 2,
+    patches = wheel_patches(over, 0.0, geo.roll[k], geo.z_axle[k] + w,
                             youngs_modulus=E, poisson_ratio=NU, m=table.m, n=table.n)
     reference = sum(p.Fn * p.y_wheel for p in patches) / sum(p.Fn for p in patches)
     assert centre == pytest.approx(reference, abs=5e-4)

@@ -43,7 +43,8 @@ def _sliding(y_wheel=0.0, duration=6.72, dt=0.01, angle=0.03):
     t = dt * np.arange(n)
     zeros = np.zeros((n, 4))
     return SimulationResult(time=t, distance=V * t, points=points, Y=np.zeros((n, 4, 2)),
-                            Q=np.zeros((n, 4, 2)), wheelset_y=zeros, wheelset_yaw=zeros,
+                            Q=np.zeros((n, 4, 2)), wheelset_dy=zeros, wheelset_y=zeros,
+                            wheelset_yaw=zeros,
                             wheelset_spin=zeros, bodies=np.zeros((n, 3, 4)), track_y=zeros,
                             state=np.zeros((n, 1)), unloaded=np.zeros((n, 4, 2), bool),
                             speed=V, time_step=5e-4, total_mass=1.0)

@@ -10,7 +10,7 @@ import pytest
 from wearsim.contact.fastsim import CELL_PRESSURE, fastsim_cells_nb, hertz_cell_pressure_nb
 from wearsim.contact.kalker import creep_coefficients
 from wearsim.conventions import wheel_groups
-from wearsim.profiles.profile import Profile, s1002, worn_profile
+from wearsim.profiles.profile import Profile, flange_metrics, s1002, worn_profile
 from wearsim.wear.laws import (
     WEAR_REGIONS,
     WearMap,
@@ -189,6 +189,28 @@ def test_wheel_groups():
     groups = wheel_groups()
     assert groups["outer"] == ("111l", "111r", "122l", "122r")
     assert groups["inner"] == ("112l", "112r", "121l", "121r")
+
+
+def test_repeated_flange_face_wear_keeps_the_profile_smooth():
+    """60 updates of 0.1 mm (a 0.8 mm wide band climbing S1002's 70° flange face 0.1 mm per
+    update, as flange wear does in R500): the profile stays single-valued and measurable,
+    its slope changes by less than 5° from one grid point to the next, and each update
+    removes its area. Moving the points along the normal of the unsmoothed z(y) folded
+    the profile at the 25th update (its slope ripple grew from 1° to 29° per point)."""
+    wheel = s1002()
+    y = wheel.y.copy()
+    for it in range(60):
+        depth = 1e-4 * np.exp(-0.5 * ((y - 0.0365 - 1e-4 * it) / 8e-4) ** 2)
+        worn = worn_profile(wheel, y, depth)
+        yy = np.linspace(0.030, 0.046, 16001)
+        removed = np.sum(wheel.z_at(yy) - worn.z_at(yy)) * (yy[1] - yy[0])
+        assert removed == pytest.approx(np.trapezoid(depth, y), rel=0.02)
+        wheel = worn
+    face = (wheel.y > 0.030) & (wheel.y < 0.045)
+    slope = np.degrees(np.arctan(wheel.z_at(wheel.y[face], 1)))
+    assert np.max(np.abs(np.diff(slope))) < 5.0
+    metrics = flange_metrics(wheel)
+    assert 31.0e-3 < metrics.sd < 32.5e-3  # 60 × 0.1 mm on the face thins the flange
 
 
 def test_worn_profile_removes_the_volume():

@@ -122,7 +122,7 @@ class ContactSpec:
     method: Literal["fastsim", "fastrip"] = _f("fastsim", "tangential contact method")
     normal: Literal["hertz", "kp"] = _f(
         "hertz", "normal contact method: hertz (ellipse at each rigid contact point) or kp "
-        "(Kik-Piotrowski non-Hertzian patches; wearsim patches only, not yet the dynamics)")
+        "(Kik-Piotrowski non-Hertzian patches, docs/methods.md §19)")
     max_points: int = _f(3, "contact points tabulated per wheel", ge=1, le=3)
     max_separation: float = _f(
         0.5e-3, "largest normal gap at which a secondary contact point is tabulated", "m",
@@ -794,6 +794,12 @@ def _check_consistency(case: Case, where: _Where) -> None:
         if len(case.track) > 1 and t.network_length is None:
             where.fail(f"{prefix}.network_length", "missing",
                        "the network length of each section when several are given")
+    if case.contact.normal == "kp" and case.wear.law != "archard":
+        where.fail("wear.law", "the wear on Kik-Piotrowski patches takes Archard's law only so "
+                   "far", "archard with contact.normal = kp")
+    if case.contact.normal == "kp" and case.wear.rail:
+        where.fail("wear.rail", "rail wear runs on Hertz contact only so far",
+                   "false with contact.normal = kp")
     if case.contact.method == "fastrip" and case.contact.bound == "parabolic":
         where.fail("contact.bound", "FaStrip is built on the Hertz pressure",
                    "elliptic (or null) with contact.method = fastrip")

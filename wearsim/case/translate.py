@@ -12,6 +12,7 @@ from pathlib import Path
 
 from wearsim.case.schema import Case, _is_builtin_profile
 from wearsim.contact.geometry import ContactTable, WheelsetOnTrack, contact_table, displacement_grid
+from wearsim.contact.kp_tables import KPTable, kp_table
 from wearsim.dynamics.model import Model, build_model
 from wearsim.dynamics.track import DesignLine, Irregularities, make_irregularities
 from wearsim.dynamics.vehicle import Vehicle, load_vehicle
@@ -126,6 +127,21 @@ def geometry_table(case: Case, wheels: tuple[Profile, Profile] | None = None,
                          rail_references=None if rails is None else (rail, rail))
 
 
+def kp_tables(case: Case, tables: Sequence[ContactTable], wheels: Sequence[Profile]
+              ) -> tuple[KPTable, ...]:
+    """The Kik-Piotrowski patches (``contact.normal: kp``) of contact tables of the case's
+    rail, ``wheels`` the wheel profile of each table; a table given twice is tabulated once."""
+    rail = load_profile(case, "rail")
+    c = case.contact
+    made: dict[int, KPTable] = {}
+    for table, wheel in zip(tables, wheels, strict=True):
+        if id(table) not in made:
+            made[id(table)] = kp_table(table, (wheel, wheel), (rail, rail),
+                                       youngs_modulus=c.youngs_modulus,
+                                       poisson_ratio=c.poisson_ratio)
+    return tuple(made[id(t)] for t in tables)
+
+
 def wear_map(case: Case) -> WearMap:
     """Jendel's wear map of the case's ``wear`` section."""
     w = case.wear
@@ -185,20 +201,17 @@ def stat2_axes(case: Case) -> Stat2Axes:
 
 
 def model_from_case(case: Case, section: int = 0,
-                    tables: ContactTable | Sequence[ContactTable] | None = None
-                    ) -> tuple[Model, Vehicle, float]:
+                    tables: ContactTable | Sequence[ContactTable] | None = None,
+                    kp: Sequence[KPTable] | None = None) -> tuple[Model, Vehicle, float]:
     """Model, vehicle and duration (s) of one track section of a validated case.
 
     ``tables`` defaults to the case's geometry table for new wheels; the wear loop passes
     the tables of the current (worn) profiles, one or four (wheelsets 1..4). The carbody
     centre runs the section's length once at the section's speed, with its friction
-    (each null: the case's ``simulation.speed`` and ``contact.friction``).
+    (each null: the case's ``simulation.speed`` and ``contact.friction``). With
+    ``contact.normal: kp`` the Kik-Piotrowski tables ``kp`` of the tables (:func:`kp_tables`)
+    are made here for new wheels; worn ``tables`` need theirs.
     """
-    if case.contact.normal != "hertz":
-        raise InputError("the dynamics use Hertz contact only so far (the Kik-Piotrowski "
-                         "tables and wear exist, the time loop does not read them yet); "
-                         "non-Hertzian patches are available in `wearsim patches`",
-                         file=str(case.source), field="contact.normal", expected="hertz")
     vehicle = load_case_vehicle(case)
     track = case.track[section]
     setup = wheelset_on_track(case, section)
@@ -223,8 +236,13 @@ def model_from_case(case: Case, section: int = 0,
             for s in case.simulation.spin}
     if tables is None:
         tables = geometry_table(case, section=section)
+        if c.normal == "kp" and kp is None:
+            kp = kp_tables(case, (tables,), (load_profile(case, "wheel"),))
+    if c.normal == "kp" and kp is None:
+        raise ValueError("contact.normal = kp: the Kik-Piotrowski tables of the given "
+                         "contact tables are needed (kp_tables)")
     model = build_model(vehicle, tables, line, V, friction=section_friction(case, section),
                         youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
                         m=c.m, n=c.n, bound=c.bound, method=c.method, irregularities=irr,
-                        spin=spin)
+                        spin=spin, kp=kp if c.normal == "kp" else None)
     return model, vehicle, track.length / V

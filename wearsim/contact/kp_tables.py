@@ -4,16 +4,23 @@ The patches of :mod:`wearsim.contact.nonhertz` cost about 0.1 ms each, far too m
 every wheel at every step of the time loop; so they are tabulated once per contact table.
 For each displacement node ``k`` of a :class:`wearsim.contact.geometry.ContactTable` and
 each side, the wheel is pressed from its rigid pose into its rail by ``L`` vertical
-approaches ``w_l`` (the other wheel held: roll ``φ0 + σ w / (2 b0)``, axle height
-``z0 + w / 2``, as :func:`wearsim.contact.wheelset.loaded_kp` moves the wheelset), and the
-patches found are stored in the table's contact slots:
+approaches ``w_l`` (axle height ``z0 + w``, roll ``φ0`` and lateral position kept), and the
+patches found are stored in the table's contact slots. This is the approach of the
+equations of motion (docs/methods.md §4): each wheel's elastic approach is vertical, the
+wheelset's lateral position and roll are those of the rigid contact, as in Hertz's
+``N(w cos γ)``. (A wheelset that rolls about its other wheel, as
+:func:`wearsim.contact.wheelset.loaded_kp` solves it, also shifts a flange contact sideways
+by ``r Δφ``, which on a 70° flange cancels most of the vertical approach; the lateral
+position is the dynamics' own degree of freedom.)
 
 - a patch belongs to the active slot whose rigid contact point lies inside it (the one
   with the smallest separation if it holds several: two rigid points of one conformal
   patch give one patch, in the slot of the nearer one); a patch that holds no slot's point
   goes to the nearest active slot (forces added if it already has one);
-- per slot, node and approach: the patch's normal force ``N`` and the sum of its strips'
-  ``N cos γ`` (what the dynamics needs);
+- per slot, node and approach: the patch's normal force ``N``, the sum of its strips'
+  ``N cos γ`` and ``N sin γ``, and the patch's load-weighted contact angle, rolling
+  radius, lateral position, positions on wheel and rail, half-length and area
+  (:data:`KP_PATCH_FIELDS`: what the dynamics needs);
 - for the wear, the wheel and rail samples and the rigid pose, so that the patch of any
   slot at any (Δy, N) is rebuilt exactly where the wheel is (:func:`kp_patches_nb`, one
   patch search, about 0.1 ms).
@@ -37,8 +44,15 @@ from wearsim.contact.nonhertz import (
     EPSILON,
     MAX_PATCHES,
     MIN_COS,
+    P_ANG,
+    P_AREA,
     P_FN,
+    P_FY,
     P_FZ,
+    P_HL,
+    P_RAD,
+    P_U,
+    P_YR,
     P_YW,
     S_HL,
     S_P,
@@ -51,12 +65,18 @@ from wearsim.contact.nonhertz import (
 from wearsim.conventions import SIDE_SIGN
 from wearsim.profiles.profile import Profile
 
-__all__ = ["KPSide", "KPTable", "KP_STRIP_FIELDS", "kp_approach_nb", "kp_normal_force_nb",
-           "kp_patches_nb", "kp_table"]
+__all__ = ["KPSide", "KPTable", "KP_PATCH_FIELDS", "KP_STRIP_FIELDS", "kp_approach_nb",
+           "kp_normal_force_nb", "kp_patches_nb", "kp_table"]
 
 # the rows of a rebuilt patch (kp_patches_nb)
 KP_STRIP_FIELDS = ("y_wheel", "s", "width", "half_length", "pressure")
 T_YW, T_S, T_W, T_HL, T_P = range(5)
+# the patch fields of a slot per node and approach (KPTable.patch): normal-force-weighted
+# means over the slot's patches, except the area (their sum); units rad, m, m, m, m, m, m²
+KP_PATCH_FIELDS = ("contact_angle", "rolling_radius", "y_track", "y_wheel", "y_rail",
+                   "half_length", "area")
+_PATCH_SOURCE = (P_ANG, P_RAD, P_U, P_YW, P_YR, P_HL)
+G_AREA = len(KP_PATCH_FIELDS) - 1
 
 
 @dataclass(frozen=True)
@@ -92,7 +112,9 @@ class KPTable:
     """Kik-Piotrowski patches per side, slot, displacement node and approach (SI units).
 
     ``approach`` (L,) vertical approaches of the wheel from its rigid pose [m];
-    ``normal_force``, ``vertical_force`` (2, P, K, L) [N] (0 where the slot has no patch);
+    ``normal_force``, ``vertical_force``, ``lateral_force`` (2, P, K, L) [N]: N and the
+    sums of N cos γ and N sin γ over the slot's strips (0 where the slot has no patch);
+    ``patch`` (2, P, K, L, len(KP_PATCH_FIELDS)) the slot's patch (NaN where none);
     ``wheel_force`` (2, K, L) the normal force of all the wheel's patches [N];
     ``roll``, ``z_axle`` (K,) the rigid pose of the geometry table [rad, m]; ``sides`` the
     two wheels (:class:`KPSide`) and ``epsilon``, ``e_star`` [Pa], ``m``, ``n``,
@@ -104,6 +126,8 @@ class KPTable:
     approach: np.ndarray
     normal_force: np.ndarray
     vertical_force: np.ndarray
+    lateral_force: np.ndarray
+    patch: np.ndarray
     wheel_force: np.ndarray
     roll: np.ndarray
     z_axle: np.ndarray
@@ -143,22 +167,27 @@ def _assign(out, strips, count, y_slot, sep_slot, m):
 @nb.njit(cache=True)
 def _side_table_nb(yw0, hw, Zw, Sw, Nw, b0, sigma, dy, roll, z_axle, u0, h, zr, rail_frame,
                    y_slot, sep_slot, approach, epsilon, e_star, m, n, min_cos,
-                   fn_out, fz_out):
-    """Fill one side's (P, K, L) normal and vertical forces (module docstring)."""
+                   fn_out, fz_out, fy_out, patch_out):
+    """Fill one side's (P, K, L) normal, vertical and lateral forces and the slots' patch
+    fields (P, K, L, G) (module docstring)."""
     out = np.zeros((MAX_PATCHES, 13))
     strips = np.zeros((MAX_PATCHES, 9, m))
     for k in range(dy.size):
         for lv in range(approach.size):
             w = approach[lv]
-            phis = sigma * (roll[k] + sigma * w / (2.0 * b0))
-            count = _patches_nb(yw0, hw, Zw, Sw, Nw, b0, sigma * dy[k], phis,
-                                z_axle[k] + 0.5 * w, u0, h, zr, rail_frame, epsilon, e_star,
+            count = _patches_nb(yw0, hw, Zw, Sw, Nw, b0, sigma * dy[k], sigma * roll[k],
+                                z_axle[k] + w, u0, h, zr, rail_frame, epsilon, e_star,
                                 m, n, min_cos, out, strips)
             slot = _assign(out, strips, count, y_slot[:, k], sep_slot[:, k], m)
             for c in range(count):
-                if slot[c] >= 0:
-                    fn_out[slot[c], k, lv] += out[c, P_FN]
-                    fz_out[slot[c], k, lv] += out[c, P_FZ]
+                p = slot[c]
+                if p >= 0:
+                    fn_out[p, k, lv] += out[c, P_FN]
+                    fz_out[p, k, lv] += out[c, P_FZ]
+                    fy_out[p, k, lv] += out[c, P_FY]
+                    for g in range(len(_PATCH_SOURCE)):
+                        patch_out[p, k, lv, g] += out[c, P_FN] * out[c, _PATCH_SOURCE[g]]
+                    patch_out[p, k, lv, G_AREA] += out[c, P_AREA]
 
 
 def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
@@ -183,6 +212,8 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
     P, K, L = table.max_points, table.dy.size, approach.size
     fn = np.zeros((2, P, K, L))
     fz = np.zeros((2, P, K, L))
+    fy = np.zeros((2, P, K, L))
+    patch = np.zeros((2, P, K, L, len(KP_PATCH_FIELDS)))
     b0 = setup.running_circle_half_distance
     roll = np.ascontiguousarray(table.roll, float)
     z_axle = np.ascontiguousarray(table.z_axle, float)
@@ -201,8 +232,16 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
         sides.append(ks)
         a = ks.args()
         _side_table_nb(*a[:5], b0, a[5], dy, roll, z_axle, *a[6:], approach, epsilon, e_star,
-                       m, n, MIN_COS, fn[side], fz[side])
+                       m, n, MIN_COS, fn[side], fz[side], fy[side], patch[side])
+    loaded = fn > 0.0
+    weighted = patch[..., :G_AREA]
+    weighted[loaded] /= fn[loaded][:, None]
+    patch[~loaded] = np.nan
+    # the patch's lateral position: side frame to track frame (y_track = σ u)
+    patch[..., KP_PATCH_FIELDS.index("y_track")] *= np.array(SIDE_SIGN, float)[:, None, None,
+                                                                               None]
     return KPTable(dy=dy, approach=approach, normal_force=fn, vertical_force=fz,
+                   lateral_force=fy, patch=patch,
                    wheel_force=np.ascontiguousarray(fn.sum(axis=1)), roll=roll,
                    z_axle=z_axle, sides=(sides[0], sides[1]), epsilon=epsilon, e_star=e_star,
                    m=m, n=n, running_circle_half_distance=b0,
@@ -296,7 +335,7 @@ def kp_patches_nb(yw0, hw, Zw, Sw, Nw, sigma, u0, h, zr, rail_frame, y_slot, sep
     res = np.zeros((MAX_PATCHES, 13))
     strips = np.zeros((MAX_PATCHES, 9, m))
     count = _patches_nb(yw0, hw, Zw, Sw, Nw, b0, sigma * dy,
-                        sigma * (roll_k + sigma * w / (2.0 * b0)), z_k + 0.5 * w, u0, h, zr,
+                        sigma * roll_k, z_k + w, u0, h, zr,
                         rail_frame, epsilon, e_star, m, n, MIN_COS, res, strips)
     slots = _assign(res, strips, count, y_slot[:, kn], sep_slot[:, kn], m)
     carried = 0.0

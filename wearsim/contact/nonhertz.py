@@ -370,26 +370,45 @@ def _patches_nb(yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, rail_frame, e
     """
     over = _overlap_scan(yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, min_cos)
     N = Zw.size
-    ib = 0
-    for i in range(N):
-        if over[i] > over[ib]:
-            ib = i
+    count = 0
+    r0 = 0
+    while r0 < N and count < MAX_PATCHES:
+        # one region of rigid overlap (o > 0): its own penetration δ and level (1 - ε) δ
+        if over[r0] <= 0.0:
+            r0 += 1
+            continue
+        r1 = r0
+        ib = r0
+        while r1 < N and over[r1] > 0.0:
+            if over[r1] > over[ib]:
+                ib = r1
+            r1 += 1
+        count = _region_patches(over, r0, r1, ib, yw0, hw, Zw, Sw, b0, dys, phis, zc, u0, h,
+                                zr, rail_frame, epsilon, e_star, m, n, out, strips, count)
+        r0 = r1
+    return count
+
+
+@nb.njit(cache=True)
+def _region_patches(over, r0, r1, ib, yw0, hw, Zw, Sw, b0, dys, phis, zc, u0, h, zr,
+                    rail_frame, epsilon, e_star, m, n, out, strips, count):
+    """The patches of one region of rigid overlap, samples r0..r1-1 with its largest
+    overlap at ib: every run of ``o > (1 - ε) δ`` in it, δ refined by a parabola; returns
+    the patch count so far."""
+    N = Zw.size
     delta = over[ib]
-    if delta <= 0.0:
-        return 0
     if 0 < ib < N - 1:
         curv = over[ib - 1] - 2.0 * over[ib] + over[ib + 1]
         if curv < 0.0:
             delta -= 0.125 * (over[ib + 1] - over[ib - 1]) ** 2 / curv
     level = (1.0 - epsilon) * delta
-    count = 0
-    i = 0
-    while i < N and count < MAX_PATCHES:
+    i = r0
+    while i < r1 and count < MAX_PATCHES:
         if over[i] <= level:
             i += 1
             continue
         i0 = i
-        while i < N and over[i] > level:
+        while i < r1 and over[i] > level:
             i += 1
         i1 = i - 1
         lo = yw0 + i0 * hw

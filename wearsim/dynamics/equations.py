@@ -27,6 +27,7 @@ from wearsim.dynamics.state import (
     wheelset_base,
 )
 from wearsim.dynamics.suspension import primary_forces, secondary_forces
+from wearsim.dynamics.tables import KP_NF
 from wearsim.dynamics.wheel_rail import (
     K_DLIFT,
     K_NF,
@@ -159,15 +160,18 @@ def rhs(t, x, dxdt, inp, mem, out, npass):
     secondary_forces(Q, qb, vb, s_c, par, line, inp.bump_deflection, inp.bump_force)
     body_accelerations(x, dxdt, Q, s_b, s_c, par, line)
     P = table.fields.shape[2]
-    sl = Slots(np.zeros((SL_NF, 2, P)), np.zeros((2, 2, P), dtype=np.int64))
+    sl = Slots(np.zeros((SL_NF, 2, P)), np.zeros((2, 2, P), dtype=np.int64),
+               np.zeros((2, P, KP_NF)), np.zeros((2, P)), np.zeros((SL_NF, 2, 1)))
+    kp = inp.kp
     creep = (par.friction, par.shear_modulus, inp.m, inp.n, inp.method)
     for i in range(4):
         geometry = line_at(s_w[i], line)
-        contact_slots(i, kin, qb[i, 1], qb[i, 2], table, sl)
+        if kp.approach.size == 0:  # Hertz: the rigid points (Kik-Piotrowski: per pass)
+            contact_slots(i, kin, qb[i, 1], qb[i, 2], table, sl)
         pz, mreq, mo = wheelset_loads(i, x, Q, vb, kin, geometry, par)
         st, fy, mz, torque = wheelset_contact_forces(i, pz, mreq, mo, sl, creep, table.fields,
-                                                     table.flange_angle, line.b0, mem, out,
-                                                     npass)
+                                                     kp, kin, table.flange_angle, line.b0,
+                                                     mem, out, npass)
         if st != S_OK:
             return st
         wheelset_accelerations(i, x, dxdt, Q, vb, fy, mz, torque, geometry, par,

@@ -116,8 +116,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from wearsim.contact.geometry import ContactTable
+from wearsim.contact.kp_tables import KPTable
 from wearsim.conventions import WHEEL_IDS
-from wearsim.dynamics.equations import rhs
+from wearsim.dynamics.equations import body_positions, rhs
+from wearsim.dynamics.frames import irregularity_at
 from wearsim.dynamics.integrate import History, WheelTimers, heun_steps
 from wearsim.dynamics.parameters import (
     METHOD_FASTRIP,
@@ -140,7 +142,15 @@ from wearsim.dynamics.state import (
     S_TABLE,
     TRACK_BASE,
 )
-from wearsim.dynamics.tables import PackedTable, cone_table, pack_table, pack_tables
+from wearsim.dynamics.tables import (
+    PackedKP,
+    PackedTable,
+    cone_table,
+    no_kp,
+    pack_kp,
+    pack_table,
+    pack_tables,
+)
 from wearsim.dynamics.track import DesignLine, Irregularities
 from wearsim.dynamics.vehicle import Vehicle
 from wearsim.dynamics.wheel_rail import (
@@ -180,7 +190,9 @@ class SimulationResult:
     frame, creepages, positions on wheel and rail (m), a, b (m), contact angle
     (rad), rolling radius (m)); inactive or unloaded points have N = 0 and NaN
     elsewhere. ``Y``, ``Q`` (n_out, 4, 2): lateral (+ towards the track centre) and
-    vertical force from the rail on each wheel, N. ``wheelset_y``, ``wheelset_yaw``,
+    vertical force from the rail on each wheel, N. ``wheelset_dy`` (n_out, 4): each
+    wheelset's lateral displacement relative to its rails (m), the contact tables' Δy.
+    ``wheelset_y``, ``wheelset_yaw``,
     ``wheelset_spin`` (n_out, 4): lateral displacement relative to the design line (m),
     yaw relative to its moving frame (rad), spin (rad/s); ``track_y`` (n_out, 4) the lateral
     displacement of the track under each wheelset (m; the wheelset's position relative
@@ -196,6 +208,7 @@ class SimulationResult:
     points: np.ndarray
     Y: np.ndarray
     Q: np.ndarray
+    wheelset_dy: np.ndarray
     wheelset_y: np.ndarray
     wheelset_yaw: np.ndarray
     wheelset_spin: np.ndarray
@@ -249,7 +262,8 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
                 irregularities: Irregularities | None = None,
                 spin: dict[int, float] | None = None, climb_distance: float = 2.0,
                 track_stiffness: float = 0.0, track_damping: float = 1e5,
-                track_mass: float = 200.0) -> Model:
+                track_mass: float = 200.0,
+                kp: KPTable | Sequence[KPTable] | None = None) -> Model:
     """Assemble the kernel inputs.
 
     ``table``: the contact geometry table of all wheelsets, or four tables (wheelsets
@@ -259,7 +273,9 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
     (N/m), damping (N s/m) and participating mass (kg) of the track under each
     wheelset; the default 0 stiffness is rigid (ideal) track, as docs/methods.md §2's cases.
     A flexible track (some tens of MN/m per wheelset) softens flange impacts but adds
-    a stiff contact-track mode that needs time steps <= 0.5 ms with Heun.
+    a stiff contact-track mode that needs time steps <= 0.5 ms with Heun. ``kp``: the
+    Kik-Piotrowski patches of ``table`` (one, or four as the tables), for non-Hertzian
+    normal contact (docs/methods.md §19); None: Hertz.
     """
     if not speed > 0:
         raise InputError(f"got {speed}", field="simulation.speed", expected="> 0")
@@ -279,6 +295,7 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
     par = vehicle_parameters(vehicle, speed, friction, G, climb_distance,
                              (track_stiffness, track_damping, track_mass))
     packed = pack_tables(table, youngs_modulus, poisson_ratio)
+    packed_kp = no_kp() if kp is None else _packed_kp(kp, packed, poisson_ratio)
     if not isinstance(table, ContactTable):
         table = tuple(table)[0]
     spin_fixed = np.full(4, np.nan)
@@ -300,8 +317,35 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
                     m=int(m), n=int(n), method=(
                         METHOD_FASTRIP if method == "fastrip" else
                         METHOD_FASTSIM_PARABOLIC if bound == "parabolic" else
-                        METHOD_FASTSIM_ELLIPTIC))
+                        METHOD_FASTSIM_ELLIPTIC), kp=packed_kp)
     return Model(inputs=inputs, total_mass=vehicle.total_mass, r_start=r_start)
+
+
+def _packed_kp(kp: KPTable | Sequence[KPTable], packed: PackedTable,
+               poisson_ratio: float) -> PackedKP:
+    """The Kik-Piotrowski tables packed on the geometry tables' slots and Δy grid."""
+    tables = (kp,) if isinstance(kp, KPTable) else tuple(kp)
+    K = packed.lift.shape[1]
+    for t in tables:
+        if (t.dy.size != K or abs(t.dy[0] - packed.dy0) > 1e-12
+                or abs(t.dy[1] - t.dy[0] - packed.ddy) > 1e-12):
+            raise InputError("the Kik-Piotrowski tables are not on the geometry tables' Δy grid",
+                             field="kp", expected="the tables made from the contact tables")
+    return pack_kp(kp, poisson_ratio, packed.fields.shape[2])
+
+
+def rail_relative_displacement(model: Model, time: np.ndarray, state: np.ndarray
+                               ) -> np.ndarray:
+    """Each wheelset's lateral displacement relative to its rails (n, 4) [m] at the times
+    and states given: its y minus the track's minus the lateral irregularity under it."""
+    par, irr = model.inputs.par, model.inputs.irregularity
+    out = np.empty((time.size, 4))
+    for j, t in enumerate(time):
+        s_w = body_positions(float(t), par)[2]
+        for i in range(4):
+            yl = irregularity_at(s_w[i], irr.s0, irr.step, irr.lateral)[0]
+            out[j, i] = state[j, 5 * i] - state[j, TRACK_BASE + 2 * i] - yl
+    return out
 
 
 def design_line(line: DesignLine, irregularities: Irregularities | None = None
@@ -412,7 +456,9 @@ def simulate(model: Model, duration: float, time_step: float = 5e-4,
     ws = out_x[:, :20].reshape(n_out, 4, 5)
     bodies = np.stack([out_x[:, b:b + 4] for b in BODY_BASE], axis=1)
     return SimulationResult(time=out_t, distance=V * out_t, points=hist.points,
-                            Y=hist.yq[..., 0], Q=hist.yq[..., 1], wheelset_y=ws[..., 0],
+                            Y=hist.yq[..., 0], Q=hist.yq[..., 1],
+                            wheelset_dy=rail_relative_displacement(model, out_t, out_x),
+                            wheelset_y=ws[..., 0],
                             wheelset_yaw=ws[..., 1], wheelset_spin=ws[..., 4], bodies=bodies,
                             track_y=out_x[:, TRACK_BASE::2], state=out_x,
                             unloaded=hist.unloaded, speed=V, time_step=time_step,

@@ -4,7 +4,8 @@ Plain ``NamedTuple`` s of floats and arrays, which numba passes to compiled func
 as typed tuples (few arrays per structure: each array passed to a compiled function
 costs reference counting): :class:`Parameters` (the vehicle's and the track's scalars),
 :class:`Line` (design line), :class:`Irregularity`, :class:`wearsim.dynamics.tables.PackedTable`
-(contact tables) and :class:`Inputs`, which groups them with the bump-stop curve, the
+(contact tables), :class:`wearsim.dynamics.tables.PackedKP` (Kik-Piotrowski patches) and
+:class:`Inputs`, which groups them with the bump-stop curve, the
 prescribed spins and the creep-force settings. :class:`Memory` holds what one evaluation
 hands to the next (normal approaches, F_eta / N); :class:`Contacts` receives the contact
 outputs of an evaluation.
@@ -17,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wearsim.dynamics.tables import PackedTable
+from wearsim.dynamics.tables import PackedKP, PackedTable
 from wearsim.dynamics.vehicle import GRAVITY, Vehicle
 
 # tangential model code of Inputs.method
@@ -104,6 +105,7 @@ class Inputs(NamedTuple):
     m: int                        # FASTSIM strips
     n: int                        # cells per strip
     method: int                   # METHOD_*
+    kp: PackedKP                  # Kik-Piotrowski patches (empty: Hertz contact)
 
 
 class Memory(NamedTuple):

@@ -6,8 +6,9 @@
 Δy node the fields ``T_*`` (position, rolling radius, contact angle, separation, Hertz
 constant, reference semi-axes, Kalker coefficients, positions on wheel and rail), the
 nearest node holding each slot within the carry window, the wheelset's lift and roll, and
-each wheel's steepest flange contact angle (Nadal's limit). :func:`cone_table` is the
-analytic table of a conical wheelset, a check geometry.
+each wheel's steepest flange contact angle (Nadal's limit). :func:`pack_kp` adds the
+Kik-Piotrowski patches tabulated on the same nodes (:class:`PackedKP`, docs/methods.md §19).
+:func:`cone_table` is the analytic table of a conical wheelset, a check geometry.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 from wearsim.contact.geometry import ContactTable
 from wearsim.contact.hertz import hertz_constant, hertz_ellipse
 from wearsim.contact.kalker import creep_coefficients
+from wearsim.contact.kp_tables import KP_PATCH_FIELDS, KPTable
 from wearsim.errors import InputError
 
 N_REF = 1.0e5  # N: reference load of the tabulated Hertz solution (a, b ~ N^1/3)
@@ -43,6 +45,101 @@ class PackedTable(NamedTuple):
     lift: np.ndarray     # (4, K)
     roll: np.ndarray     # (4, K)
     flange_angle: np.ndarray  # (4, 2): steepest contact angle of each wheel (Nadal), rad
+
+
+# -- Kik-Piotrowski patch fields (per side, slot, node, approach) ---------------------------
+(KP_COS, KP_SIN, KP_R, KP_YP, KP_A, KP_B, KP_C11, KP_C22, KP_C23, KP_YW, KP_YR,
+ KP_NF) = range(12)
+
+
+class PackedKP(NamedTuple):
+    """Kik-Piotrowski patches as the kernel reads them (``contact.normal: kp``); with an
+    empty ``approach`` the contact is Hertz's (:func:`no_kp`).
+
+    ``approach`` (L,) the wheel's vertical approaches from its rigid pose [m];
+    ``wheel_g`` (4, 2, K, L) N^(2/3) of each wheel's patches together [N^(2/3)] (the
+    normal equilibrium's law); ``wheel_start`` (4, 2, K) the approach from which the wheel
+    carries load at the node [m] (inf: never); ``g`` (4, 2, P, K, L) N^(2/3) of each
+    slot (its share of the wheel's load); ``fields`` (4, 2, P, K, L, KP_NF) the slot's
+    patch: cos and sin of its resultant normal direction, rolling radius [m], lateral
+    position from the wheelset centre [m], equivalent semi-axes a (along rolling) and
+    b = area / (π a) [m], Kalker's C11, C22, C23 at a/b, positions on wheel and rail [m]
+    (NaN where the slot carries nothing)."""
+
+    approach: np.ndarray
+    wheel_g: np.ndarray
+    wheel_start: np.ndarray
+    g: np.ndarray
+    fields: np.ndarray
+
+
+def no_kp() -> PackedKP:
+    """The empty :class:`PackedKP` of Hertz contact (same array types, so one compiled
+    kernel serves both)."""
+    return PackedKP(approach=np.zeros(0), wheel_g=np.zeros((1, 1, 1, 1)),
+                    wheel_start=np.zeros((1, 1, 1)), g=np.zeros((1, 1, 1, 1, 1)),
+                    fields=np.zeros((1, 1, 1, 1, 1, KP_NF)))
+
+
+def pack_kp(tables: KPTable | Sequence[KPTable], poisson_ratio: float, slots: int) -> PackedKP:
+    """Pack one Kik-Piotrowski table (all wheelsets) or four (wheelsets 1..4) on ``slots``
+    contact slots (the packed geometry tables' count). A patch's resultant normal
+    direction is that of its strips' normal forces, (Σ N sin γ, Σ N cos γ)."""
+    tables = (tables,) if isinstance(tables, KPTable) else tuple(tables)
+    if len(tables) == 1:
+        tables = tables * 4
+    if len(tables) != 4:
+        raise InputError(f"got {len(tables)} Kik-Piotrowski tables", field="tables",
+                         expected="one table, or four (wheelsets 1..4)")
+    approach = tables[0].approach
+    K, L = tables[0].dy.size, approach.size
+    g = np.zeros((4, 2, slots, K, L))
+    fields = np.full((4, 2, slots, K, L, KP_NF), np.nan)
+    for i, t in enumerate(tables):
+        if t.dy.size != K or not np.array_equal(t.approach, approach):
+            raise InputError("the wheelsets' Kik-Piotrowski tables differ in grid",
+                             field="tables", expected="one Δy and approach grid")
+        P = t.normal_force.shape[1]
+        g[i, :, :P] = t.normal_force ** (2.0 / 3.0)
+        fields[i, :, :P] = _kp_fields(t, poisson_ratio)
+    wheel = np.stack([t.wheel_force for t in tables])
+    return PackedKP(approach=np.ascontiguousarray(approach, float),
+                    wheel_g=np.ascontiguousarray(wheel ** (2.0 / 3.0)),
+                    wheel_start=_load_start(wheel, approach), g=g, fields=fields)
+
+
+def _load_start(force: np.ndarray, approach: np.ndarray) -> np.ndarray:
+    """The approach (..., K) from which the force (..., K, L) is carried: N^(2/3) rises
+    linearly from the last unloaded level (from 0 at the rigid pose); inf where never."""
+    loaded = force > 0.0
+    first = np.argmax(loaded, axis=-1)
+    below = np.concatenate([[0.0], approach])[first]
+    return np.where(loaded.any(axis=-1), below, np.inf)
+
+
+def _kp_fields(t: KPTable, poisson_ratio: float) -> np.ndarray:
+    """The kernel's patch fields (2, P, K, L, KP_NF) of one table."""
+    f = np.full(t.normal_force.shape + (KP_NF,), np.nan)
+    on = t.normal_force > 0.0
+    patch = {name: t.patch[..., j] for j, name in enumerate(KP_PATCH_FIELDS)}
+    gam = np.arctan2(t.lateral_force, t.vertical_force)
+    a = patch["half_length"]
+    b = patch["area"] / (math.pi * np.where(on, a, 1.0))
+    f[..., KP_COS] = np.cos(gam)
+    f[..., KP_SIN] = np.sin(gam)
+    f[..., KP_R] = patch["rolling_radius"]
+    f[..., KP_YP] = patch["y_track"] - t.dy[None, None, :, None]
+    f[..., KP_A] = a
+    f[..., KP_B] = b
+    c11, c22, c23, _ = creep_coefficients(np.clip(np.where(on, a / b, 1.0), 0.01, 100.0),
+                                          poisson_ratio)
+    f[..., KP_C11] = c11
+    f[..., KP_C22] = c22
+    f[..., KP_C23] = c23
+    f[..., KP_YW] = patch["y_wheel"]
+    f[..., KP_YR] = patch["y_rail"]
+    f[~on] = np.nan
+    return f
 
 
 def pack_tables(tables: ContactTable | Sequence[ContactTable], youngs_modulus: float,

@@ -9,7 +9,9 @@ Per wheelset, in this order (see :mod:`wearsim.dynamics.model` for the method):
    that has it (within the carry window) with its gap extrapolated by the rigid motion;
 3. :func:`normal_approaches`: the normal approach w of each wheel such that the wheelset
    is in quasi-static vertical and roll equilibrium, each point carrying the Hertz load
-   ``N_p = C_h,p max(0, w cos(gamma_p) - separation_p)^(3/2)``;
+   ``N_p = C_h,p max(0, w cos(gamma_p) - separation_p)^(3/2)``, or with Kik-Piotrowski
+   contact (``contact.normal: kp``) its tabulated patch's load
+   (:mod:`wearsim.dynamics.kp_contact`; :func:`kp_slots` replaces step 2);
 4. :func:`wheel_forces`: per point the semi-axes, :func:`creepages`, :func:`creep_forces`
    (FASTSIM or FaStrip), the forces in the moving frame, Y, Q and Nadal's check.
 
@@ -26,9 +28,21 @@ import numpy as np
 
 from wearsim.contact.fastsim import fastrip_totals_nb, fastsim_totals_nb
 from wearsim.dynamics.frames import irregularity_at
+from wearsim.dynamics.kp_contact import slot_fields, slot_shares, wheel_load
 from wearsim.dynamics.parameters import METHOD_FASTRIP, METHOD_FASTSIM_PARABOLIC
 from wearsim.dynamics.state import NO_REFCOUNT, S_CONTACT, S_OK, S_TABLE, track_base, wheelset_base
 from wearsim.dynamics.tables import (
+    KP_A,
+    KP_B,
+    KP_C11,
+    KP_C22,
+    KP_C23,
+    KP_COS,
+    KP_R,
+    KP_SIN,
+    KP_YP,
+    KP_YR,
+    KP_YW,
     N_REF,
     T_AREF,
     T_BREF,
@@ -73,10 +87,16 @@ class Slots(NamedTuple):
     the contact angle, rolling radius (m), lateral position from the wheelset centre (m),
     separation (normal gap at zero approach, m), Hertz constant (N/m^1.5), interpolation
     weight, 1.0 where the point is tabulated (or carried over); ``node`` (2, 2, P) int64
-    the table nodes interpolated between."""
+    the table nodes interpolated between. Kik-Piotrowski contact only: ``patch``
+    (2, P, KP_NF) each slot's patch, ``share`` (2, P) its share of the wheel's load and
+    ``wheel`` (SL_NF, 2, 1) the fields of each wheel's patches together (one point per
+    wheel: the normal equilibrium's)."""
 
     f: np.ndarray
     node: np.ndarray
+    patch: np.ndarray
+    share: np.ndarray
+    wheel: np.ndarray
 
 
 class WheelsetMotion(NamedTuple):
@@ -194,21 +214,93 @@ def contact_slots(i, kin, lift_i, roll_i, table, sl):
 
 
 @nb.njit(**NO_REFCOUNT)
-def vertical_load(w, sd, sig, f, u_i, P):
+def kp_slots(i, kin, kp, approach, sl):
+    """Fill the slot arrays ``sl`` of wheelset i for Kik-Piotrowski contact (in place of
+    :func:`contact_slots`) at the wheels' approaches of the last evaluation ``approach``
+    (2,): each slot's patch (``sl.patch``), its normal direction, rolling radius and
+    lateral position, whether a node around the displacement has it, and its share of
+    the wheel's load; and each wheel's point (``sl.wheel``): the share-weighted sums of
+    its patches' cos and sin of the contact angle, rolling radius and lateral position, the
+    approach from which it carries (as the separation w cos(gamma))."""
+    k = kin.node[i]
+    tt = kin.f[K_FRAC, i]
+    f = sl.f
+    for sd in range(2):
+        for p in range(f.shape[2]):
+            sl.node[0, sd, p] = k
+            sl.node[1, sd, p] = k + 1
+            f[SL_WT, sd, p] = tt
+            acc = sl.patch[sd, p]
+            on = slot_fields(kp, i, sd, p, k, tt, approach[sd], acc)
+            f[SL_ON, sd, p] = 1.0 if on else 0.0
+            if on:
+                norm = math.hypot(acc[KP_COS], acc[KP_SIN])
+                f[SL_COS, sd, p] = acc[KP_COS] / norm
+                f[SL_SIN, sd, p] = acc[KP_SIN] / norm
+                f[SL_R, sd, p] = acc[KP_R]
+                f[SL_YP, sd, p] = acc[KP_YP]
+        _kp_wheel_point(i, sd, k, tt, kp, approach[sd], sl)
+
+
+@nb.njit(**NO_REFCOUNT)
+def _kp_wheel_point(i, sd, k, tt, kp, w, sl):
+    """The wheel's point of :func:`kp_slots` from its slots' shares at approach w."""
+    f = sl.f
+    fw = sl.wheel
+    share = sl.share[sd]
+    fw[SL_WT, sd, 0] = tt
+    on = slot_shares(kp, i, sd, k, tt, w, share)
+    fw[SL_ON, sd, 0] = 1.0 if on else 0.0
+    if not on:
+        return
+    c = s = r = yp = 0.0
+    for p in range(share.size):
+        if share[p] > 0.0 and f[SL_ON, sd, p] != 0.0:
+            c += share[p] * f[SL_COS, sd, p]
+            s += share[p] * f[SL_SIN, sd, p]
+            r += share[p] * f[SL_R, sd, p]
+            yp += share[p] * f[SL_YP, sd, p]
+    # not normalised: the wheel's vertical force is sum N_p cos(gamma_p) = N sum share_p cos
+    fw[SL_COS, sd, 0] = c
+    fw[SL_SIN, sd, 0] = s
+    fw[SL_R, sd, 0] = r
+    fw[SL_YP, sd, 0] = yp
+    fw[SL_SEP, sd, 0] = fw[SL_COS, sd, 0] * min(kp.wheel_start[i, sd, k],
+                                                 kp.wheel_start[i, sd, k + 1])
+
+
+@nb.njit(**NO_REFCOUNT)
+def point_load(w, sd, p, f, kp, i, node):
+    """Normal force N and dN/dw of slot p of wheel (i, sd) at the wheel's approach w:
+    Hertz's ``C_h dl^1.5``, dl = w cos(gamma) - separation, or, with Kik-Piotrowski
+    contact (``kp`` non-empty; ``f`` the wheels' points, :attr:`Slots.wheel`), the load
+    of all the wheel's patches (``node`` the wheelset's table node, f[SL_WT] its
+    fraction)."""
+    if kp.approach.size > 0:
+        return wheel_load(kp, i, sd, node, f[SL_WT, sd, p], w)
+    cg = f[SL_COS, sd, p]
+    dl = w * cg - f[SL_SEP, sd, p]
+    if dl <= 0.0:
+        return 0.0, 0.0
+    sq = math.sqrt(dl)
+    return f[SL_CH, sd, p] * dl * sq, 1.5 * f[SL_CH, sd, p] * sq * cg
+
+
+@nb.njit(**NO_REFCOUNT)
+def vertical_load(w, sd, sig, f, u_i, P, kp, i, node):
     """Vertical contact force (up) of one wheel at normal approach w (f: slot fields,
-    u_i: F_eta / N)."""
+    u_i: F_eta / N; kp, i, node as :func:`point_load`)."""
     total = 0.0
     for p in range(P):
         if f[SL_ON, sd, p] != 0.0:
-            dl = w * f[SL_COS, sd, p] - f[SL_SEP, sd, p]
-            if dl > 0.0:
-                total += f[SL_CH, sd, p] * dl * math.sqrt(dl) * (
-                    f[SL_COS, sd, p] + sig * u_i[sd, p] * f[SL_SIN, sd, p])
+            nn, _ = point_load(w, sd, p, f, kp, i, node)
+            if nn > 0.0:
+                total += nn * (f[SL_COS, sd, p] + sig * u_i[sd, p] * f[SL_SIN, sd, p])
     return total
 
 
 @nb.njit(**NO_REFCOUNT)
-def _newton_approaches(w0, w1, wmin0, wmin1, pz, mreq, b0, f, u_i, P):
+def _newton_approaches(w0, w1, wmin0, wmin1, pz, mreq, b0, f, u_i, P, kp, i, node):
     """Newton iteration on the approaches (w0, w1) for the vertical (r1) and roll (r2)
     equilibrium under vertical load pz and roll moment mreq; returns (w0, w1, converged)."""
     for _it in range(60):
@@ -224,13 +316,10 @@ def _newton_approaches(w0, w1, wmin0, wmin1, pz, mreq, b0, f, u_i, P):
             for p in range(P):
                 if f[SL_ON, sd, p] == 0.0:
                     continue
-                cg = f[SL_COS, sd, p]
-                dl = w * cg - f[SL_SEP, sd, p]
-                if dl <= 0.0:
+                nn, dn = point_load(w, sd, p, f, kp, i, node)
+                if nn <= 0.0:
                     continue
-                sq = math.sqrt(dl)
-                nn = f[SL_CH, sd, p] * dl * sq
-                dn = 1.5 * f[SL_CH, sd, p] * sq * cg
+                cg = f[SL_COS, sd, p]
                 u = u_i[sd, p]
                 cv = cg + sig * u * f[SL_SIN, sd, p]
                 fyr = u * cg - sig * f[SL_SIN, sd, p]
@@ -259,19 +348,19 @@ def _newton_approaches(w0, w1, wmin0, wmin1, pz, mreq, b0, f, u_i, P):
 
 
 @nb.njit(**NO_REFCOUNT)
-def _one_wheel_approach(keep, wmk, pz, f, u_i, P):
+def _one_wheel_approach(keep, wmk, pz, f, u_i, P, kp, i, node):
     """Approach of wheel ``keep`` (its contact from wmk) carrying the vertical load pz
     alone: bracket, then bisection."""
     sigk = -1.0 if keep == 0 else 1.0
     lo = wmk
     hi = wmk + 1e-4
     for _it in range(200):
-        if vertical_load(hi, keep, sigk, f, u_i, P) >= pz:
+        if vertical_load(hi, keep, sigk, f, u_i, P, kp, i, node) >= pz:
             break
         hi = wmk + 2.0 * (hi - wmk)
     for _it in range(100):
         mid = 0.5 * (lo + hi)
-        if vertical_load(mid, keep, sigk, f, u_i, P) < pz:
+        if vertical_load(mid, keep, sigk, f, u_i, P, kp, i, node) < pz:
             lo = mid
         else:
             hi = mid
@@ -281,11 +370,12 @@ def _one_wheel_approach(keep, wmk, pz, f, u_i, P):
 
 
 @nb.njit(**NO_REFCOUNT)
-def normal_approaches(i, pz, mreq, b0, f, approach, u_i, unloaded):
+def normal_approaches(i, pz, mreq, b0, f, approach, u_i, unloaded, kp, node):
     """Approaches (w0, w1) of wheelset i's wheels in vertical and roll equilibrium (vertical
     load pz up, roll moment mreq) from the last ones ``approach[i]``, which they replace;
     returns (status, w0, w1, side without contact). ``f`` the slot fields, ``u_i`` the
-    points' F_eta / N, ``unloaded`` (4, 2) the flags of momentarily unloaded wheels.
+    points' F_eta / N, ``unloaded`` (4, 2) the flags of momentarily unloaded wheels,
+    ``kp`` and ``node`` as :func:`point_load`.
 
     Without an equilibrium with both wheels loaded the lighter wheel unloads and the other
     carries the whole vertical load (the roll equilibrium is then not met; allowed only
@@ -302,13 +392,15 @@ def normal_approaches(i, pz, mreq, b0, f, approach, u_i, unloaded):
         return S_CONTACT, 0.0, 0.0, 0 if wmin0 > 1e8 else 1
     w0 = max(approach[i, 0], wmin0 + 1e-9)
     w1 = max(approach[i, 1], wmin1 + 1e-9)
-    w0, w1, ok = _newton_approaches(w0, w1, wmin0, wmin1, pz, mreq, b0, f, u_i, P)
+    w0, w1, ok = _newton_approaches(w0, w1, wmin0, wmin1, pz, mreq, b0, f, u_i, P, kp, i,
+                                    node)
     unloaded[i, 0] = False
     unloaded[i, 1] = False
     if not ok:
         lift_sd = 0 if w0 - wmin0 < w1 - wmin1 else 1
         keep = 1 - lift_sd
-        hi = _one_wheel_approach(keep, wmin1 if keep == 1 else wmin0, pz, f, u_i, P)
+        hi = _one_wheel_approach(keep, wmin1 if keep == 1 else wmin0, pz, f, u_i, P, kp, i,
+                                 node)
         if keep == 0:
             w0 = hi
             w1 = wmin1
@@ -362,21 +454,68 @@ def nadal_exceeded(Y, Q, gmax, flange_angle, mu):
 
 
 @nb.njit(**NO_REFCOUNT)
-def wheel_forces(i, sd, w, pz, mo, sl, tf, creep, ratio, points, fy, mz_w, torque):
+def _hertz_point(w, sd, p, sl, tf, i, o):
+    """Hertz contact of slot p at approach w: sets the point's contact angle, positions on
+    wheel and rail; returns its load N, semi-axes (scaled from the tabulated ones at N_REF
+    as N^1/3) and Kalker's C11, C22, C23 (N = 0 where the slot is not loaded)."""
+    f = sl.f
+    dl = w * f[SL_COS, sd, p] - f[SL_SEP, sd, p]
+    f0 = tf[i, sd, p, sl.node[0, sd, p]]
+    f1 = tf[i, sd, p, sl.node[1, sd, p]]
+    tt = f[SL_WT, sd, p]
+    o[O_GAM] = f0[T_GAM] + tt * (f1[T_GAM] - f0[T_GAM])
+    o[O_YW] = f0[T_YW] + tt * (f1[T_YW] - f0[T_YW])
+    o[O_YR] = f0[T_YR] + tt * (f1[T_YR] - f0[T_YR])
+    if dl <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    nn = f[SL_CH, sd, p] * dl * math.sqrt(dl)
+    scale = (nn / N_REF) ** (1.0 / 3.0)
+    aa = scale * (f0[T_AREF] + tt * (f1[T_AREF] - f0[T_AREF]))
+    bb = scale * (f0[T_BREF] + tt * (f1[T_BREF] - f0[T_BREF]))
+    return (nn, aa, bb, f0[T_C11] + tt * (f1[T_C11] - f0[T_C11]),
+            f0[T_C22] + tt * (f1[T_C22] - f0[T_C22]), f0[T_C23] + tt * (f1[T_C23] - f0[T_C23]))
+
+
+@nb.njit(**NO_REFCOUNT)
+def _kp_point(w, sd, p, sl, kp, i, o):
+    """Kik-Piotrowski contact of slot p at approach w, as :func:`_hertz_point`: the
+    patch's load (its share of the wheel's, ``sl.share`` at w), its equivalent ellipse and
+    Kalker's coefficients at w; the contact angle is that of the slot's normal direction
+    (:func:`kp_slots`)."""
+    f = sl.f
+    k = sl.node[0, sd, p]
+    tt = f[SL_WT, sd, p]
+    nn = sl.share[sd, p] * wheel_load(kp, i, sd, k, tt, w)[0]
+    pf = sl.patch[sd, p]
+    slot_fields(kp, i, sd, p, k, tt, w, pf)
+    o[O_GAM] = math.atan2(f[SL_SIN, sd, p], f[SL_COS, sd, p])
+    o[O_YW] = pf[KP_YW]
+    o[O_YR] = pf[KP_YR]
+    if nn <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return nn, pf[KP_A], pf[KP_B], pf[KP_C11], pf[KP_C22], pf[KP_C23]
+
+
+@nb.njit(**NO_REFCOUNT)
+def wheel_forces(i, sd, w, pz, mo, sl, tf, kp, creep, ratio, points, fy, mz_w, torque):
     """Contact forces of wheel (i, sd) at approach w: fills its output points (N = 0 and
     NaN elsewhere where out of contact) and the memory ``ratio`` F_eta / N; adds the
     wheel's lateral force, yaw moment and spin torque on the wheelset (moving frame) to
     the running totals (fy, mz_w, torque), point by point; returns them, the wheel's Y, Q
     and its largest contact angle carrying more than 5 % of pz. ``tf`` the table fields,
-    ``creep`` as :func:`creep_forces`.
+    ``kp`` the Kik-Piotrowski tables (empty: Hertz contact), ``creep`` as
+    :func:`creep_forces`.
 
-    Each loaded point carries the Hertz load N = C_h dl^1.5 at approach dl; its semi-axes
-    scale from the tabulated ones at N_REF as N^1/3. From the rail on the wheel:
-    F_y = F_eta cos(gamma) - sigma N sin(gamma), F_z = N cos(gamma) + sigma F_eta
-    sin(gamma); Y = -sigma sum F_y, Q = sum F_z."""
+    Each loaded point carries its load N (:func:`_hertz_point`, :func:`_kp_point`). From
+    the rail on the wheel: F_y = F_eta cos(gamma) - sigma N sin(gamma), F_z = N cos(gamma)
+    + sigma F_eta sin(gamma); Y = -sigma sum F_y, Q = sum F_z."""
     sig = -1.0 if sd == 0 else 1.0
     f = sl.f
     ysum = zsum = gmax = 0.0
+    kpm = kp.approach.size > 0
+    if kpm:  # the slots' shares of the wheel's load at the final approach
+        slot_shares(kp, i, sd, sl.node[0, sd, 0], f[SL_WT, sd, 0], w, sl.share[sd])
+    n_sum = fe_sum = 0.0
     for p in range(f.shape[2]):
         o = points[i, sd, p]
         o[O_N] = 0.0
@@ -385,28 +524,20 @@ def wheel_forces(i, sd, w, pz, mo, sl, tf, creep, ratio, points, fy, mz_w, torqu
                 o[q] = np.nan
             continue
         cg, sgm, r, yp = f[SL_COS, sd, p], f[SL_SIN, sd, p], f[SL_R, sd, p], f[SL_YP, sd, p]
-        dl = w * cg - f[SL_SEP, sd, p]
-        f0 = tf[i, sd, p, sl.node[0, sd, p]]
-        f1 = tf[i, sd, p, sl.node[1, sd, p]]
-        tt = f[SL_WT, sd, p]
-        o[O_GAM] = f0[T_GAM] + tt * (f1[T_GAM] - f0[T_GAM])
         o[O_R] = r
-        o[O_YW] = f0[T_YW] + tt * (f1[T_YW] - f0[T_YW])
-        o[O_YR] = f0[T_YR] + tt * (f1[T_YR] - f0[T_YR])
-        if dl <= 0.0:
+        if kpm:
+            nn, aa, bb, c11, c22, c23 = _kp_point(w, sd, p, sl, kp, i, o)
+        else:
+            nn, aa, bb, c11, c22, c23 = _hertz_point(w, sd, p, sl, tf, i, o)
+        if nn <= 0.0:
             for q in (O_FX, O_FY, O_MZ, O_CX, O_CY, O_SP, O_A, O_B):
                 o[q] = np.nan
             continue
-        # Hertz load, semi-axes scaled from the tabulated ones at N_REF as N^1/3
-        nn = f[SL_CH, sd, p] * dl * math.sqrt(dl)
-        scale = (nn / N_REF) ** (1.0 / 3.0)
-        aa = scale * (f0[T_AREF] + tt * (f1[T_AREF] - f0[T_AREF]))
-        bb = scale * (f0[T_BREF] + tt * (f1[T_BREF] - f0[T_BREF]))
         cx, cy, sp = creepages(mo, r, yp, cg, sgm, sig)
-        fx, fe, mz = creep_forces(aa, bb, nn, f0[T_C11] + tt * (f1[T_C11] - f0[T_C11]),
-                                  f0[T_C22] + tt * (f1[T_C22] - f0[T_C22]),
-                                  f0[T_C23] + tt * (f1[T_C23] - f0[T_C23]), cx, cy, sp, creep)
+        fx, fe, mz = creep_forces(aa, bb, nn, c11, c22, c23, cx, cy, sp, creep)
         ratio[i, sd, p] = fe / nn
+        n_sum += nn
+        fe_sum += fe
         fyt = fe * cg - sig * nn * sgm
         fzt = nn * cg + sig * fe * sgm
         fy += fyt
@@ -418,24 +549,32 @@ def wheel_forces(i, sd, w, pz, mo, sl, tf, creep, ratio, points, fy, mz_w, torqu
             gmax = o[O_GAM]
         o[O_N], o[O_FX], o[O_FY], o[O_MZ] = nn, fx, fe, mz
         o[O_CX], o[O_CY], o[O_SP], o[O_A], o[O_B] = cx, cy, sp, aa, bb
+    if kpm and n_sum > 0.0:  # the wheel's point carries the wheel's F_eta / N
+        ratio[i, sd, 0] = fe_sum / n_sum
     return fy, mz_w, torque, -sig * ysum, zsum, gmax
 
 
 @nb.njit(**NO_REFCOUNT)
-def wheelset_contact_forces(i, pz, mreq, mo, sl, creep, tf, flange_angle, b0, mem, out,
-                            npass):
+def wheelset_contact_forces(i, pz, mreq, mo, sl, creep, tf, kp, kin, flange_angle, b0, mem,
+                            out, npass):
     """Normal approaches and contact forces of wheelset i, ``npass`` times (each pass uses
     the F_eta / N of the previous one); fills Y, Q and the climbing flags (Nadal's limit
     of ``flange_angle`` (4, 2)); returns (status, lateral force, yaw moment, spin torque)
     of the contacts on the wheelset. ``creep`` as :func:`creep_forces`, ``tf`` the table
-    fields, b0 half the distance of the nominal contact points (m)."""
+    fields, b0 half the distance of the nominal contact points (m). With Kik-Piotrowski
+    contact (``kp`` non-empty) each pass first places the slots' patches at the approaches
+    of the last (:func:`kp_slots`; ``kin`` the wheelsets' table places)."""
     ratio = mem.creep_ratio
     fy_tot = 0.0
     mz_tot = 0.0
     torque = 0.0
     for _ in range(npass):
-        st, w0, w1, side = normal_approaches(i, pz, mreq, b0, sl.f, mem.approach, ratio[i],
-                                             out.unloaded)
+        kpm = kp.approach.size > 0
+        if kpm:
+            kp_slots(i, kin, kp, mem.approach[i], sl)
+        st, w0, w1, side = normal_approaches(i, pz, mreq, b0, sl.wheel if kpm else sl.f,
+                                             mem.approach, ratio[i], out.unloaded, kp,
+                                             kin.node[i])
         if st != S_OK:
             out.info[0] = i
             out.info[1] = side
@@ -445,7 +584,7 @@ def wheelset_contact_forces(i, pz, mreq, mo, sl, creep, tf, flange_angle, b0, me
         torque = 0.0
         for sd in range(2):
             fy_tot, mz_tot, torque, Y, Q, gmax = wheel_forces(
-                i, sd, w0 if sd == 0 else w1, pz, mo, sl, tf, creep, ratio, out.points,
+                i, sd, w0 if sd == 0 else w1, pz, mo, sl, tf, kp, creep, ratio, out.points,
                 fy_tot, mz_tot, torque)
             out.yq[i, sd, 0] = Y
             out.yq[i, sd, 1] = Q

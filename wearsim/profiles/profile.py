@@ -603,7 +603,8 @@ def worn_profile(wheel: Profile, y: ArrayLike, depth: ArrayLike) -> Profile:
     ``depth`` is the radial depth (worn volume per ring area, see
     :mod:`wearsim.wear.postprocess`) at the lateral positions ``y`` (zero outside them).
     Each profile point moves along the inward normal by the normal depth
-    ``w = d cos γ`` (γ = atan(dz/dy) the local slope), which removes the same area:
+    ``w = d cos γ`` (γ = atan(dz/dy) the local slope of the profile smoothed at a 1 mm
+    cut-off along its length, :func:`_smoothed_normal`), which removes the same area:
 
         y_new = y + w sin γ,      z_new = z - w cos γ
 
@@ -632,6 +633,27 @@ def worn_rail_profile(rail: Profile, y: ArrayLike, depth: ArrayLike) -> Profile:
     return _worn(rail, y, depth, -1.0)
 
 
+NORMAL_CUTOFF = 1e-3  # m: the worn points move along the normal of the profile smoothed so
+
+
+def _smoothed_normal(p: Profile) -> tuple[np.ndarray, np.ndarray]:
+    """cos γ and sin γ of the profile's slope at its points, from ``y(s), z(s)`` smoothed
+    along the chord length ``s`` with cut-off :data:`NORMAL_CUTOFF` (as :func:`smooth`).
+
+    Why: on a steep flange face the slope of the interpolating ``z(y)`` carries the
+    grid-scale ripple of the last update; moving the points along that normal amplifies
+    it from step to step (on S1002's 70° face 0.1 mm steps fold the profile within about
+    25 updates). The smoothed normal removes the same area to first order and does not
+    feed the ripple back."""
+    s = _chord_length(p.y, p.z)
+    w = _spacing_weights(s)
+    lam = smoothing_lambda(NORMAL_CUTOFF)
+    dy = make_smoothing_spline(s, p.y, w=w, lam=lam).derivative()(s)
+    dz = make_smoothing_spline(s, p.z, w=w, lam=lam).derivative()(s)
+    norm = np.hypot(dy, dz)
+    return dy / norm, dz / norm
+
+
 def _worn(p: Profile, y: ArrayLike, depth: ArrayLike, material_side: float) -> Profile:
     """Move the points of ``p`` by the depth along the normal into the material.
 
@@ -640,9 +662,7 @@ def _worn(p: Profile, y: ArrayLike, depth: ArrayLike, material_side: float) -> P
     """
     y_grid = np.asarray(y, float)
     d = np.interp(p.y, y_grid, np.asarray(depth, float), left=0.0, right=0.0)
-    slope = p.z_at(p.y, 1)
-    cos_g = 1.0 / np.sqrt(1.0 + slope * slope)
-    sin_g = slope * cos_g
+    cos_g, sin_g = _smoothed_normal(p)
     w = d * cos_g
     y_new = p.y + material_side * w * sin_g
     z_new = p.z - material_side * w * cos_g

@@ -162,6 +162,7 @@ def compare_pipelines(cases: tuple, folder: str | Path, *, force: bool = False,
         SectionRun,
         initial_profiles,
         run_parameters,
+        section_kp,
         section_weights,
         simulate_section,
         wear_of,
@@ -186,9 +187,10 @@ def compare_pipelines(cases: tuple, folder: str | Path, *, force: bool = False,
             tables = section_tables(first, profiles)
         runs = {first.wear.model: [], second.wear.model: []}
         for k, weight in enumerate(section_weights(first)):
-            sim = simulate_section(first, wheelset_tables(tables[k]), k)
+            kp = section_kp(first, tables[k], profiles)
+            sim = simulate_section(first, wheelset_tables(tables[k]), k, kp=kp)
             for case in cases:
-                wear = wear_of(case, sim, wheel_profiles(profiles), section=k)
+                wear = wear_of(case, sim, wheel_profiles(profiles), section=k, kp=kp)
                 runs[case.wear.model].append(SectionRun(k, sim, wear, weight))
         steps = [wear_step(case, index, profiles, sections=tuple(runs[case.wear.model]))
                  for case in cases]

@@ -27,6 +27,7 @@ import numpy as np
 from wearsim.case.schema import Case
 from wearsim.case.translate import material, model_from_case, stat2_axes, wear_law
 from wearsim.contact.geometry import ContactTable, table_conicity
+from wearsim.contact.kp_tables import KPTable
 from wearsim.conventions import (
     GROUPS,
     WHEEL_IDS,
@@ -38,7 +39,7 @@ from wearsim.errors import PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
 from wearsim.study.stepping import step_choice
-from wearsim.wear.pipelines import WearResult, jendel_wear, persson_wear
+from wearsim.wear.pipelines import KPContacts, WearResult, jendel_wear, persson_wear
 
 
 @dataclass(frozen=True)
@@ -75,15 +76,19 @@ class StepResult:
 
 
 def wear_of(case: Case, sim: SimulationResult, wheels: dict[str, Profile],
-            model: str | None = None, section: int = 0) -> WearResult:
+            model: str | None = None, section: int = 0,
+            kp: tuple[KPTable, ...] | None = None) -> WearResult:
     """The wear of one simulation (of track ``section``) by the named pipeline.
 
-    ``model`` defaults to the case's ``wear.model``; the friction is the section's.
+    ``model`` defaults to the case's ``wear.model``; the friction is the section's. ``kp``:
+    the Kik-Piotrowski tables of wheelsets 1..4 the simulation ran on (``contact.normal:
+    kp``), on whose patches the wear is then computed.
     """
     w = case.wear
     model = model or w.model
     common = dict(m=w.strips, n=w.cells_per_strip, cutoff_wavelength=w.filter_wavelength,
-                  nominal_radius=case.profiles.nominal_radius, pressure=w.pressure)
+                  nominal_radius=case.profiles.nominal_radius, pressure=w.pressure,
+                  kp=None if kp is None else KPContacts(kp, sim.wheelset_dy))
     law = wear_law(case)
     if model == "jendel":
         return jendel_wear(sim, wheels, material(case, section), law, L_sample=w.L_sample, dy=w.dy,
@@ -144,13 +149,14 @@ def wheelset_tables(tables: dict[str, ContactTable]) -> tuple[ContactTable, ...]
 
 
 def simulate_section(case: Case, tables: tuple[ContactTable, ...], section: int,
-                     progress: Callable[[float, float], None] | None = None
-                     ) -> SimulationResult:
-    """Simulate one track section; ``progress(t, duration)`` (s) is called as it goes."""
+                     progress: Callable[[float, float], None] | None = None,
+                     kp: tuple[KPTable, ...] | None = None) -> SimulationResult:
+    """Simulate one track section; ``progress(t, duration)`` (s) is called as it goes;
+    ``kp`` the Kik-Piotrowski tables of ``tables`` (``contact.normal: kp``)."""
     from wearsim.study.warmup import wait_for_kernels
 
     wait_for_kernels()  # a first run's kernels, compiled in parallel with the contact tables
-    model, _, duration = model_from_case(case, section, tables=tables)
+    model, _, duration = model_from_case(case, section, tables=tables, kp=kp)
     s = case.simulation
     tick = None if progress is None else (lambda t: progress(t, duration))
     return simulate(model, duration, s.time_step, s.output_step, progress=tick)
@@ -161,8 +167,21 @@ def simulate_and_wear(case: Case, tables: dict[str, ContactTable], section: int,
                       progress: Callable[[float, float], None] | None = None
                       ) -> tuple[SimulationResult, WearResult]:
     """The simulation of one track section and its wear by the case's pipeline."""
-    sim = simulate_section(case, wheelset_tables(tables), section, progress)
-    return sim, wear_of(case, sim, wheel_profiles(profiles), section=section)
+    kp = section_kp(case, tables, profiles)
+    sim = simulate_section(case, wheelset_tables(tables), section, progress, kp=kp)
+    return sim, wear_of(case, sim, wheel_profiles(profiles), section=section, kp=kp)
+
+
+def section_kp(case: Case, tables: dict[str, ContactTable], profiles: dict[str, Profile]
+               ) -> tuple[KPTable, ...] | None:
+    """The Kik-Piotrowski tables of wheelsets 1..4 (``contact.normal: kp``, else None) from
+    the wheel groups' contact tables and profiles."""
+    if case.contact.normal != "kp":
+        return None
+    from wearsim.case.translate import kp_tables
+
+    return kp_tables(case, wheelset_tables(tables),
+                     [profiles[group_of_wheelset(i)] for i in (1, 2, 3, 4)])
 
 
 def section_workers(case: Case) -> int:
