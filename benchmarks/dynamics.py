@@ -39,13 +39,32 @@ def _timed(model, duration, h, out) -> float:
 def main() -> None:
     print(f"case {CASE.name}: 280 m, R 500 m, 150 km/h (best of 3, one core)")
     print(f"{'settings':42s} {'simulated s':>11s} {'wall s':>8s} {'ratio':>7s}")
+    walls = {}
     for label, overrides in (
         ("case defaults (dt 0.5 ms, FASTSIM 12x12)", ()),
         ("dt 1 ms, FASTSIM 12x12 (new profiles)", ("simulation.time_step=0.001",)),
         ("dt 0.5 ms, FASTSIM 16x16", ("contact.m=16", "contact.n=16")),
+        ("Kik-Piotrowski contact (contact.normal kp)", ("contact.normal=kp",)),
     ):
         duration, wall, _ = run(overrides)
+        walls[label] = wall
         print(f"{label:42s} {duration:11.2f} {wall:8.3f} {duration / wall:7.1f}")
+    ratio = walls["Kik-Piotrowski contact (contact.normal kp)"] / walls[
+        "case defaults (dt 0.5 ms, FASTSIM 12x12)"]
+    print(f"Kik-Piotrowski / Hertz dynamics wall time: {ratio:.2f} (aim: at most 2)")
+    print(f"Kik-Piotrowski table of the case (601 positions, both wheels, made once per "
+          f"worn profile): {kp_table_time():.2f} s")
+
+
+def kp_table_time() -> float:
+    """Wall time of the Kik-Piotrowski table of the case's new wheels (compiled)."""
+    from wearsim.case.translate import geometry_table, kp_tables, load_profile
+
+    case = load_case(CASE, ("contact.normal=kp",))
+    table = geometry_table(case)
+    wheel = load_profile(case, "wheel")
+    kp_tables(case, (table,), (wheel,))
+    return min(kp_tables(case, (table,), (wheel,))[0].build_time for _ in range(3))
 
 
 if __name__ == "__main__":

@@ -89,6 +89,10 @@ BAD = [
      ["geometry", "c.yaml"], "rail_inclination"),
     ("case-output-step", {"c.yaml": GOOD + "simulation: {output_step: 0.0007}\n"},
      ["run", "c.yaml", "--quiet"], "output_step"),
+    ("case-kp-usfd", {"c.yaml": GOOD + "contact: {normal: kp}\nwear: {law: usfd}\n"},
+     ["run", "c.yaml", "--quiet"], "wear.law"),
+    ("case-kp-rail-wear", {"c.yaml": GOOD + "contact: {normal: kp}\nwear: {rail: true}\n"},
+     ["run", "c.yaml", "--quiet"], "wear.rail"),
     ("case-two-spins", {"c.yaml": GOOD + "simulation: {spin: [{wheelset: 1}, {wheelset: 1}]}\n"},
      ["run", "c.yaml", "--quiet"], "given twice"),
     # ---- extends

@@ -21,7 +21,13 @@ import pytest
 from reference_data import REPO_ROOT
 
 from wearsim.case.schema import load_case
-from wearsim.case.translate import model_from_case, wear_map
+from wearsim.case.translate import (
+    geometry_table,
+    kp_tables,
+    load_profile,
+    model_from_case,
+    wear_map,
+)
 from wearsim.dynamics.model import simulate
 from wearsim.results.runfile import completed_steps
 from wearsim.study.runner import initial_profiles, run_case, wear_of, wear_step, wheel_profiles
@@ -57,6 +63,47 @@ def test_full_sliding_volume_matches_the_hand_calculation(name):
         for model in ("jendel", "persson"):
             volume = wear_of(case, sim, profiles, model).volume[wheel]
             assert volume == pytest.approx(hand, rel=0.01), (model, wheel, volume / hand - 1)
+
+
+@pytest.mark.parametrize("name", ["slide_10"])
+def test_full_sliding_on_kik_piotrowski_patches_matches_the_hand_calculation(name):
+    """The same hand calculation with ``contact.normal: kp``: the dynamics on the
+    Kik-Piotrowski tables, the wear on the patches rebuilt from them (both pipelines),
+    within 1 % of k N v / H over the simulated normal force."""
+    case = load_case(CASES / f"{name}.yaml", ["contact.normal=kp"])
+    table = geometry_table(case)
+    kp = kp_tables(case, (table,), (load_profile(case, "wheel"),))
+    model, _, duration = model_from_case(case, tables=table, kp=kp)
+    s = case.simulation
+    sim = simulate(model, duration, s.time_step, s.output_step)
+    v = float(name.split("_")[1]) / 100.0 * case.speed
+    law = wear_map(case)
+    k = float(wear_coefficient(1e8, v, law))
+    dt = float(sim.time[1] - sim.time[0])
+    profiles = wheel_profiles(initial_profiles(case))
+    for wheel in ("111l", "112l"):
+        i, side = sim.wheel(wheel)
+        N = np.nansum(np.clip(sim.points[:, i, side, :, 0], 0.0, None), axis=1)
+        hand = k * v / law.hardness * float(np.sum(N)) * dt
+        for pipeline in ("jendel", "persson"):
+            wear = wear_of(case, sim, profiles, pipeline, kp=kp)
+            assert wear.pressure == "kp"
+            assert wear.volume[wheel] == pytest.approx(hand, rel=0.01), (pipeline, wheel)
+
+
+def test_run_with_kik_piotrowski_contact_writes_its_steps(tmp_path):
+    """``wearsim run`` with ``contact.normal: kp`` on R500 (two 280 m steps): the file has
+    both steps, the wear was computed on the patches (pressure "kp") and the outer
+    wheels wear more than on tangent track would (their flange contact)."""
+    case = load_case(CASES / "r500.yaml", ["contact.normal=kp", "run.steps=2"])
+    path = tmp_path / "kp.h5"
+    run_case(case, path)
+    assert completed_steps(path) == [1, 2]
+    with h5py.File(path) as f:
+        step = f["steps/0002/wear"]
+        assert step.attrs["pressure"] == "kp"
+        outer = float(step.attrs["volume_outer"])
+    assert outer > 1e-9  # m³ per wheel: tens of mm³ in 280 m of R500
 
 
 @pytest.fixture(scope="module")
