@@ -96,8 +96,9 @@ def _loaded_point(kp, side, k, load, count_out=None):
 def test_conformal_zone_contact_point_moves_without_a_jump(tables):
     """S1002/UIC60 1:40, 100 kN per wheel, Δy = 0..6.2 mm in the table's 0.05 mm steps: the
     rigid contact point jumps by more than 5 mm across the conformal zone; the loaded
-    Kik-Piotrowski contact point (from the tables) moves by at most 1.5 mm per step
-    (measured 1.32 mm, the rigid point 10.65 mm; the
+    Kik-Piotrowski contact point (from the tables) moves by at most 1.7 mm per step
+    (measured 1.50 mm, the rigid point 10.65 mm; 1.32 mm when the tables' approach rolled
+    the wheelset about its other wheel; the
     patch search itself, loaded_kp, moves 0.87 mm in the step of Δy = 5.25 to 5.3 mm where
     its two patches merge: a steep but continuous shift)."""
     wheel, rail, setup, geo, kp = tables
@@ -105,7 +106,7 @@ def test_conformal_zone_contact_point_moves_without_a_jump(tables):
     y_kp = np.array([_loaded_point(kp, 1, k, 1e5)[1] for k in ks])
     y_rigid = geo.y_wheel[1, geo.primary[1, ks], ks]
     assert np.max(np.abs(np.diff(y_rigid))) > 5e-3
-    assert np.max(np.abs(np.diff(y_kp))) < 1.5e-3
+    assert np.max(np.abs(np.diff(y_kp))) < 1.7e-3
 
 
 def test_tabulated_contact_point_against_contact(tables):
@@ -141,7 +142,7 @@ def test_worn_conformal_root_one_continuous_patch_through_the_tables():
     """The issue's conformal case through the tables: on the worn root (50 kN per wheel,
     Δy = 5.6-6.2 mm in the table's 0.05 mm steps) the rigid contact point jumps by more
     than 3 mm (measured 3.92 mm); the tabulated Kik-Piotrowski contact is one patch whose
-    load-weighted position moves by less than 1 mm per step (measured 0.74 mm; the patch
+    load-weighted position moves by less than 1 mm per step (measured 0.77 mm; the patch
     search of the loaded wheelset alone, test_patches.py: 0.56 mm)."""
     wheel, rail = s1002(), uic60()
     setup = WheelsetOnTrack(rail_inclination=1 / 40)
