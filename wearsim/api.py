@@ -349,7 +349,8 @@ def export_profile(run_file: str | Path, path: str | Path, *, step: int | None =
 
 
 def plot_run(run_file: str | Path, folder: str | Path | None = None, *, wheel: str = "111l",
-             step: int | None = None, at_km: Sequence[float] | None = None) -> list[Path]:
+             step: int | None = None, at_km: Sequence[float] | None = None,
+             force: bool = False) -> list[Path]:
     """PNG figures of a run file (what ``wearsim plot`` draws).
 
     Parameters
@@ -364,6 +365,9 @@ def plot_run(run_file: str | Path, folder: str | Path | None = None, *, wheel: s
         Wear step of that figure; default the last.
     at_km : sequence of float, optional
         Mileages (km) of the profile overlay; default five, evenly spread.
+    force : bool
+        Replace existing figures (otherwise an existing PNG is refused before any figure
+        is drawn).
 
     Returns
     -------
@@ -373,8 +377,14 @@ def plot_run(run_file: str | Path, folder: str | Path | None = None, *, wheel: s
         conicity against distance [km], the same with the reprofiling limits, profile
         overlays at chosen mileages, and the step distances.
     """
-    from wearsim.study.longplots import long_distance_figures
-    from wearsim.study.plots import plot_run as _plot
+    from wearsim.results.files import check_output
+    from wearsim.study.longplots import long_distance_jobs
+    from wearsim.study.plots import draw, figure_jobs
 
-    return [*_plot(run_file, folder, wheel=wheel, step=step),
-            *long_distance_figures(run_file, folder, at_km)]
+    jobs = [*figure_jobs(run_file, folder, wheel=wheel, step=step),
+            *long_distance_jobs(run_file, folder, at_km)]
+    if folder is not None:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+    for path, _ in jobs:
+        check_output(path, force, suffixes=(".png",), inputs=(run_file,))
+    return draw(jobs)

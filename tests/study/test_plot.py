@@ -15,6 +15,7 @@ from reference_data import REPO_ROOT
 
 import wearsim.study.plots as plots
 from wearsim.errors import InputError
+from wearsim.study import figures
 
 CASE = REPO_ROOT / "cases" / "r500.yaml"
 UNIT = re.compile(r"\[[^\]]+\]")
@@ -33,13 +34,13 @@ def run_file(tmp_path_factory):
 def labels(monkeypatch):
     """Record the axis labels of every figure as it is saved."""
     seen: dict[str, list[tuple[str, str]]] = {}
-    save = plots._save
+    save = figures.save_png
 
     def recording(fig, path):
         seen[Path(path).name] = [(ax.get_xlabel(), ax.get_ylabel()) for ax in fig.axes]
         return save(fig, path)
 
-    monkeypatch.setattr(plots, "_save", recording)
+    monkeypatch.setattr(figures, "save_png", recording)
     return seen
 
 
@@ -103,6 +104,31 @@ def test_bad_inputs_are_input_errors(run_file, tmp_path):
         plots.plot_run(run_file, tmp_path, wheel="999x")
     with pytest.raises(InputError, match="step"):
         plots.plot_run(run_file, tmp_path, step=3)
+
+
+def test_existing_figures_are_refused_before_any_is_drawn(run_file, tmp_path, capsys):
+    """``wearsim plot`` into a folder that already holds one of its figures: exit 2 naming
+    that file and --force, nothing written or replaced; with --force all are replaced."""
+    from wearsim.cli import main
+
+    def code(args):
+        try:
+            main(args)
+        except SystemExit as exc:
+            return exc.code
+        return 0
+
+    out = tmp_path / "figs"
+    out.mkdir()
+    (out / "r500_metrics.png").write_bytes(b"mine")
+    assert code(["plot", str(run_file), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "r500_metrics.png" in err and "--force" in err
+    assert sorted(p.name for p in out.iterdir()) == ["r500_metrics.png"]
+    assert (out / "r500_metrics.png").read_bytes() == b"mine"
+    assert code(["plot", str(run_file), "-o", str(out), "--force"]) == 0
+    assert (out / "r500_metrics.png").read_bytes() != b"mine"
+    assert len(list(out.glob("*.png"))) == 8
 
 
 def test_cli_prints_paths_and_exits_2_on_a_bad_file(run_file, tmp_path, monkeypatch):

@@ -16,8 +16,9 @@ import click
               help="Wear step whose time histories that figure shows; default the last.")
 @click.option("--at", "at_km", default=None, metavar="KM[,KM...]",
               help="Mileages (km) of the profile overlay; default five, evenly spread.")
+@click.option("--force", is_flag=True, help="Replace existing PNG files of the same names.")
 def command(run_file: str, directory: str | None, wheel: str, step: int | None,
-            at_km: str | None) -> None:
+            at_km: str | None, force: bool) -> None:
     """Draw the figures of a run file: profiles and worn depth, depth per step,
     depth per wheel, contact position and normal force vs time (when the run kept
     its histories), Sh, Sd, qR and conicity vs running distance with the
@@ -34,5 +35,6 @@ def command(run_file: str, directory: str | None, wheel: str, step: int | None,
             raise InputError(f"got {at_km!r}", field="--at",
                              expected="mileages in km separated by commas, e.g. 0,500,1000"
                              ) from None
-    for path in wearsim.plot_run(run_file, directory, wheel=wheel, step=step, at_km=mileages):
+    for path in wearsim.plot_run(run_file, directory, wheel=wheel, step=step, at_km=mileages,
+                                 force=force):
         click.echo(str(path))

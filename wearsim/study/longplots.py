@@ -10,6 +10,7 @@ Each function reads a :class:`wearsim.study.plots.RunRecord` and returns the PNG
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -18,6 +19,7 @@ import h5py
 import numpy as np
 
 from wearsim.conventions import GROUPS
+from wearsim.study import figures
 from wearsim.study import plots as _plots
 from wearsim.study.plots import RunRecord, _need_steps, _title, plt
 
@@ -63,7 +65,7 @@ def overlay_figure(run: RunRecord, path: str | Path, at_km: Sequence[float] | No
                           fontsize="small")
         axes[0, col].legend(fontsize="small")
     fig.suptitle(_title(run, "wheel profiles at chosen mileages"))
-    return _plots._save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def _run_end(path: Path) -> dict[str, float | str]:
@@ -136,7 +138,7 @@ def limits_figure(run: RunRecord, path: str | Path) -> Path:
     what = end.get("limit") or f"no limit reached; {end.get('limits_source', 'no limits')}"
     fig.suptitle(_title(run, f"profile measures and reprofiling limits ({what})"),
                  fontsize="medium")
-    return _plots._save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def step_figure(run: RunRecord, path: str | Path) -> Path:
@@ -158,17 +160,25 @@ def step_figure(run: RunRecord, path: str | Path) -> Path:
     ax.set_ylabel("distance of the step [km]")
     ax.legend(title="set by", fontsize="small")
     fig.suptitle(_title(run, "wear step distances"))
-    return _plots._save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def long_distance_figures(path_h5: str | Path, directory: str | Path | None = None,
                           at_km: Sequence[float] | None = None) -> list[Path]:
     """The overlay, limits and step-distance figures of a run file into ``directory``
     (default: beside the file), named ``<file stem>_<figure>.png``; returns their paths."""
+    return _plots.draw(long_distance_jobs(path_h5, directory, at_km))
+
+
+def long_distance_jobs(path_h5: str | Path, directory: str | Path | None = None,
+                       at_km: Sequence[float] | None = None):
+    """:func:`long_distance_figures` as (path, draw) pairs (see
+    :func:`wearsim.study.plots.figure_jobs`)."""
     run = _plots.read_run(path_h5)
     _need_steps(run)
     out = Path(directory) if directory is not None else run.path.parent
     stem = run.path.stem
-    return [overlay_figure(run, out / f"{stem}_overlay.png", at_km),
-            limits_figure(run, out / f"{stem}_limits.png"),
-            step_figure(run, out / f"{stem}_step_distances.png")]
+    paths = [out / f"{stem}_{name}.png" for name in ("overlay", "limits", "step_distances")]
+    return [(paths[0], functools.partial(overlay_figure, run, paths[0], at_km)),
+            (paths[1], functools.partial(limits_figure, run, paths[1])),
+            (paths[2], functools.partial(step_figure, run, paths[2]))]

@@ -9,7 +9,8 @@ labelled with its unit.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import functools
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,11 +26,11 @@ from wearsim.conventions import (
     WHEEL_IDS,
 )
 from wearsim.errors import InputError  # noqa: E402
+from wearsim.study import figures  # noqa: E402
 
 LATERAL_LABEL = "lateral position on the wheel from the running circle, towards the flange [mm]"
 _GROUP_TITLES = {"outer": "outer wheels (wheelsets 1 and 4)",
                  "inner": "inner wheels (wheelsets 2 and 3)"}
-_DPI = 120
 
 
 @dataclass(frozen=True)
@@ -117,23 +118,6 @@ def depth_unit(deepest: float) -> tuple[float, str]:
     return (1e6, "µm") if deepest < 1e-4 else (1e3, "mm")
 
 
-def _save(fig, path: Path) -> Path:
-    """Write a figure atomically (drawn in memory, then one rename)."""
-    import io
-
-    from wearsim.results.files import make_folder, write_bytes
-
-    path = Path(path)
-    make_folder(path.parent)
-    buf = io.BytesIO()
-    try:
-        fig.savefig(buf, format="png", dpi=_DPI)
-    finally:
-        plt.close(fig)
-    write_bytes(path, buf.getvalue())
-    return path
-
-
 def _title(run: RunRecord, what: str) -> str:
     return f"{run.case_name} ({run.model}): {what}"
 
@@ -169,7 +153,7 @@ def profiles_figure(run: RunRecord, path: str | Path) -> Path:
         low.set_xlabel(LATERAL_LABEL if col == 0 else "lateral position [mm]")
         low.set_xlim(y0[0] * 1e3, y0[-1] * 1e3)
     fig.suptitle(_title(run, f"profiles and worn depth after {len(run.steps)} step(s)"))
-    return _save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def depth_steps_figure(run: RunRecord, path: str | Path) -> Path:
@@ -193,7 +177,7 @@ def depth_steps_figure(run: RunRecord, path: str | Path) -> Path:
         ax.set_ylabel(f"depth worn in the step [{unit}]")
     axes[0].legend(fontsize="small")
     fig.suptitle(_title(run, "depth distribution per wear step"))
-    return _save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def wheel_depths_figure(run: RunRecord, path: str | Path) -> Path:
@@ -214,7 +198,7 @@ def wheel_depths_figure(run: RunRecord, path: str | Path) -> Path:
         ax.set_ylabel(f"depth [{unit}]")
     fig.supxlabel(LATERAL_LABEL)
     fig.suptitle(_title(run, f"worn depth per wheel after {len(run.steps)} step(s)"))
-    return _save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def _history_group(f: h5py.File, step: int, section: int, path: Path) -> h5py.Group:
@@ -262,7 +246,7 @@ def contact_figure(path_h5: str | Path, path: str | Path, wheel: str = "111l",
     ax1.legend(fontsize="small")
     fig.suptitle(_title(run, f"wheel {wheel}, wear step {step} (contact position from the "
                             "running circle, + towards the flange)"))
-    return _save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def metrics_figure(run: RunRecord, path: str | Path, amplitude: float = 0.003) -> Path:
@@ -298,7 +282,7 @@ def metrics_figure(run: RunRecord, path: str | Path, amplitude: float = 0.003) -
         ax.set_xlabel("running distance [km]")
         ax.legend(fontsize="small")
     fig.suptitle(_title(run, "profile measures vs running distance"))
-    return _save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def compare_depths(y: np.ndarray, depths: Mapping[str, Mapping[str, np.ndarray]],
@@ -328,15 +312,28 @@ def compare_depths(y: np.ndarray, depths: Mapping[str, Mapping[str, np.ndarray]]
         ax.legend()
     if title:
         fig.suptitle(title)
-    return _save(fig, Path(path))
+    return figures.save_png(fig, Path(path))
 
 
 def plot_run(path_h5: str | Path, directory: str | Path | None = None, *,
              wheel: str = "111l", step: int | None = None) -> list[Path]:
     """All figures of a run file into ``directory`` (default: beside the file), named
-    ``<file stem>_<figure>.png``; returns their paths. The contact figure is left out
-    when the step has no time histories (``run.keep_history: none``); the long-distance
-    figures are :func:`wearsim.study.longplots.long_distance_figures`."""
+    ``<file stem>_<figure>.png``; returns their paths (:func:`figure_jobs`, drawn)."""
+    return draw(figure_jobs(path_h5, directory, wheel=wheel, step=step))
+
+
+def draw(jobs: list[tuple[Path, Callable[[], Path]]]) -> list[Path]:
+    """Draw planned figures (:func:`figure_jobs`) and return their paths."""
+    return [job() for _, job in jobs]
+
+
+def figure_jobs(path_h5: str | Path, directory: str | Path | None = None, *,
+                wheel: str = "111l", step: int | None = None
+                ) -> list[tuple[Path, Callable[[], Path]]]:
+    """The figures of a run file as (path, draw) pairs, so that every output can be checked
+    before any is drawn. The contact figure is left out when the step has no time
+    histories (``run.keep_history: none``); the long-distance figures are
+    :func:`wearsim.study.longplots.long_distance_jobs`."""
     run = read_run(path_h5)
     _need_steps(run)
     if wheel not in WHEEL_IDS:
@@ -351,17 +348,20 @@ def plot_run(path_h5: str | Path, directory: str | Path | None = None, *,
     step_used = indices[-1] if step is None else step
     from wearsim.study.railplots import rail_figure, rail_sections
 
-    rails = [rail_figure(run.path, out / f"{stem}_rail_{k}.png", k)
-             for k in rail_sections(run.path)]
-    figures = [
-        profiles_figure(run, out / f"{stem}_profiles.png"),
-        depth_steps_figure(run, out / f"{stem}_depth_steps.png"),
-        wheel_depths_figure(run, out / f"{stem}_wheels.png"),
-    ]
+    jobs = [(out / f"{stem}_{name}.png", figure) for name, figure in (
+        ("profiles", profiles_figure), ("depth_steps", depth_steps_figure),
+        ("wheels", wheel_depths_figure))]
+    planned = [(p, functools.partial(f, run, p)) for p, f in jobs]
     if _has_histories(run.path, step_used):
-        figures.append(contact_figure(run.path, out / f"{stem}_contact_{wheel}_step{step_used}.png",
-                                      wheel=wheel, step=step_used))
-    return [*figures, metrics_figure(run, out / f"{stem}_metrics.png"), *rails]
+        p = out / f"{stem}_contact_{wheel}_step{step_used}.png"
+        planned.append((p, functools.partial(contact_figure, run.path, p, wheel=wheel,
+                                             step=step_used)))
+    p = out / f"{stem}_metrics.png"
+    planned.append((p, functools.partial(metrics_figure, run, p)))
+    for k in rail_sections(run.path):
+        p = out / f"{stem}_rail_{k}.png"
+        planned.append((p, functools.partial(rail_figure, run.path, p, k)))
+    return planned
 
 
 def _has_histories(path: Path, step: int) -> bool:

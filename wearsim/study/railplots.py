@@ -9,6 +9,7 @@ import matplotlib
 import numpy as np
 
 from wearsim.conventions import SIDES
+from wearsim.study import figures
 
 matplotlib.use("Agg")  # before pyplot: files only, never a display
 import matplotlib.pyplot as plt  # noqa: E402
@@ -55,8 +56,4 @@ def rail_figure(path_h5: str | Path, path: str | Path, section: int = 0) -> Path
         low.set_ylabel("wear [mm]")
         low.legend()
     fig.suptitle(f"{Path(path_h5).stem}: rails of section {section}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return figures.save_png(fig, Path(path))
