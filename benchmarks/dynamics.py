@@ -43,6 +43,8 @@ def main() -> None:
         ("case defaults (dt 0.5 ms, FASTSIM 12x12)", ()),
         ("dt 1 ms, FASTSIM 12x12 (new profiles)", ("simulation.time_step=0.001",)),
         ("dt 0.5 ms, FASTSIM 16x16", ("contact.m=16", "contact.n=16")),
+        ("case defaults, creep forces from the table", ("contact.creep_forces=table",)),
+        ("case defaults, direct again (A/B)", ()),
     ):
         duration, wall, _ = run(overrides)
         print(f"{label:42s} {duration:11.2f} {wall:8.3f} {duration / wall:7.1f}")

@@ -4,6 +4,7 @@
     python benchmarks/wear.py                 # everything
     python benchmarks/wear.py --quick         # one step per pipeline and the two sections
     python benchmarks/wear.py --history all   # the prediction with every step's histories
+    python benchmarks/wear.py --table         # the steps, then creep forces direct / table
 
 One wear step = contact tables of the wheel groups, the 280 m R500 simulation (6.72 s of
 simulated time), the pipeline's wear calculation, the profile update and the equivalent
@@ -47,8 +48,9 @@ def timed(function, repeats: int = 3) -> tuple[float, float, object]:
     return wall, cpu, result
 
 
-def one_step(model: str) -> tuple[float, float]:
-    case = load_case(CASES / "r500.yaml", [f"wear.model={model}"])
+def one_step(model: str, creep_forces: str = "direct") -> tuple[float, float]:
+    case = load_case(CASES / "r500.yaml", [f"wear.model={model}",
+                                           f"contact.creep_forces={creep_forces}"])
     wear_step(case, 1, initial_profiles(case))  # compile / load the caches
     wall, cpu, _ = timed(lambda: wear_step(case, 1, initial_profiles(case)))
     return wall, cpu
@@ -137,6 +139,12 @@ def main() -> None:
     for model in ("jendel", "persson"):
         wall, cpu = one_step(model)
         print(f"  one wear step, {model:8s}: wall {wall:6.3f} s, CPU {cpu:6.3f} s (aim 0.3 s)")
+    if "--table" in sys.argv:  # A/B, alternated: creep forces in the dynamics from the table
+        for creep_forces in ("table", "direct", "table", "direct"):
+            wall, cpu = one_step("jendel", creep_forces)
+            print(f"  one wear step, jendel, creep forces {creep_forces:6s}: wall {wall:6.3f} s, "
+                  f"CPU {cpu:6.3f} s")
+        return
     serial, parallel, serial_cpu, path_cpu, same = two_sections()
     print(f"  two sections (R500 + R1000), one step: wall one process {serial:.3f} s, two "
           f"{parallel:.3f} s, speed-up {serial / parallel:.2f} (aim 1.7); CPU one process "

@@ -226,5 +226,5 @@ def model_from_case(case: Case, section: int = 0,
     model = build_model(vehicle, tables, line, V, friction=section_friction(case, section),
                         youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
                         m=c.m, n=c.n, bound=c.bound, method=c.method, irregularities=irr,
-                        spin=spin)
+                        spin=spin, creep_forces=c.creep_forces)
     return model, vehicle, track.length / V

@@ -160,7 +160,7 @@ def rhs(t, x, dxdt, inp, mem, out, npass):
     body_accelerations(x, dxdt, Q, s_b, s_c, par, line)
     P = table.fields.shape[2]
     sl = Slots(np.zeros((SL_NF, 2, P)), np.zeros((2, 2, P), dtype=np.int64))
-    creep = (par.friction, par.shear_modulus, inp.m, inp.n, inp.method)
+    creep = (par.friction, par.shear_modulus, inp.m, inp.n, inp.method, inp.creep_table)
     for i in range(4):
         geometry = line_at(s_w[i], line)
         contact_slots(i, kin, qb[i, 1], qb[i, 2], table, sl)

@@ -115,6 +115,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wearsim.contact.creep_table import build_creep_table, empty_creep_table
 from wearsim.contact.geometry import ContactTable
 from wearsim.conventions import WHEEL_IDS
 from wearsim.dynamics.equations import rhs
@@ -123,6 +124,7 @@ from wearsim.dynamics.parameters import (
     METHOD_FASTRIP,
     METHOD_FASTSIM_ELLIPTIC,
     METHOD_FASTSIM_PARABOLIC,
+    METHOD_TABLE,
     Contacts,
     Inputs,
     Irregularity,
@@ -249,7 +251,7 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
                 irregularities: Irregularities | None = None,
                 spin: dict[int, float] | None = None, climb_distance: float = 2.0,
                 track_stiffness: float = 0.0, track_damping: float = 1e5,
-                track_mass: float = 200.0) -> Model:
+                track_mass: float = 200.0, creep_forces: str = "direct") -> Model:
     """Assemble the kernel inputs.
 
     ``table``: the contact geometry table of all wheelsets, or four tables (wheelsets
@@ -260,6 +262,9 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
     wheelset; the default 0 stiffness is rigid (ideal) track, as docs/methods.md §2's cases.
     A flexible track (some tens of MN/m per wheelset) softens flange impacts but adds
     a stiff contact-track mode that needs time steps <= 0.5 ms with Heun.
+    ``creep_forces``: "direct" (FASTSIM or FaStrip on m x n cells at every point) or
+    "table" (the same method's normalised totals from
+    :func:`wearsim.contact.creep_table.build_creep_table`).
     """
     if not speed > 0:
         raise InputError(f"got {speed}", field="simulation.speed", expected="> 0")
@@ -272,6 +277,9 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
                          expected="parabolic or elliptic (elliptic only with fastrip)")
     if m < 1 or n < 1:
         raise InputError("m, n must be >= 1", field="contact.m")
+    if creep_forces not in ("direct", "table"):
+        raise InputError(f"got {creep_forces!r}", field="contact.creep_forces",
+                         expected="direct or table")
     G = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
     if track_stiffness < 0 or (track_stiffness > 0 and not (track_damping >= 0
                                                              and track_mass > 0)):
@@ -298,9 +306,12 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
                     bump_deflection=np.asarray(sec.bump_stop_deflection, float),
                     bump_force=np.asarray(sec.bump_stop_force, float), spin_fixed=spin_fixed,
                     m=int(m), n=int(n), method=(
+                        METHOD_TABLE if creep_forces == "table" else
                         METHOD_FASTRIP if method == "fastrip" else
                         METHOD_FASTSIM_PARABOLIC if bound == "parabolic" else
-                        METHOD_FASTSIM_ELLIPTIC))
+                        METHOD_FASTSIM_ELLIPTIC),
+                    creep_table=(build_creep_table(int(m), int(n), method, bound)
+                                 if creep_forces == "table" else empty_creep_table()))
     return Model(inputs=inputs, total_mass=vehicle.total_mass, r_start=r_start)
 
 

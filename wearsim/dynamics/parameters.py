@@ -17,11 +17,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from wearsim.contact.creep_table import CreepTable
 from wearsim.dynamics.tables import PackedTable
 from wearsim.dynamics.vehicle import GRAVITY, Vehicle
 
-# tangential model code of Inputs.method
-METHOD_FASTSIM_PARABOLIC, METHOD_FASTSIM_ELLIPTIC, METHOD_FASTRIP = 0, 1, 2
+# tangential model code of Inputs.method; METHOD_TABLE: from Inputs.creep_table
+METHOD_FASTSIM_PARABOLIC, METHOD_FASTSIM_ELLIPTIC, METHOD_FASTRIP, METHOD_TABLE = 0, 1, 2, 3
 
 
 class Parameters(NamedTuple):
@@ -104,6 +105,7 @@ class Inputs(NamedTuple):
     m: int                        # FASTSIM strips
     n: int                        # cells per strip
     method: int                   # METHOD_*
+    creep_table: CreepTable       # normalised creep forces (METHOD_TABLE; else a placeholder)
 
 
 class Memory(NamedTuple):

@@ -24,9 +24,10 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from wearsim.contact.creep_table import creep_table_forces_nb
 from wearsim.contact.fastsim import fastrip_totals_nb, fastsim_totals_nb
 from wearsim.dynamics.frames import irregularity_at
-from wearsim.dynamics.parameters import METHOD_FASTRIP, METHOD_FASTSIM_PARABOLIC
+from wearsim.dynamics.parameters import METHOD_FASTRIP, METHOD_FASTSIM_PARABOLIC, METHOD_TABLE
 from wearsim.dynamics.state import NO_REFCOUNT, S_CONTACT, S_OK, S_TABLE, track_base, wheelset_base
 from wearsim.dynamics.tables import (
     N_REF,
@@ -341,9 +342,12 @@ def creepages(mo, r, yp, cg, sgm, sig):
 @nb.njit(cache=True, _nrt=True)
 def creep_forces(aa, bb, nn, c11, c22, c23, cx, cy, sp, creep):
     """Tangential forces (Fx, F_eta, Mz) on the wheel in the contact frame, Kalker's signs:
-    FASTSIM or FaStrip (docs/methods.md §6), on the contact patch of semi-axes aa, bb;
-    ``creep`` = (friction, shear modulus, m, n, method)."""
-    mu, Gm, m, n, method = creep
+    FASTSIM or FaStrip (docs/methods.md §6), on the contact patch of semi-axes aa, bb, or
+    their normalised table (:mod:`wearsim.contact.creep_table`);
+    ``creep`` = (friction, shear modulus, m, n, method, table)."""
+    mu, Gm, m, n, method, tab = creep
+    if method == METHOD_TABLE:
+        return creep_table_forces_nb(tab, aa, bb, nn, mu, Gm, c11, c22, c23, cx, cy, sp)
     if method == METHOD_FASTRIP:
         return fastrip_totals_nb(aa, bb, nn, mu, Gm, c11, c22, c23, cx, cy, sp, m, n)
     return fastsim_totals_nb(aa, bb, nn, mu, Gm, c11, c22, c23, cx, cy, sp, m, n,

@@ -1,0 +1,285 @@
+"""FASTSIM's (or FaStrip's) totals from a precomputed, normalised table (docs/methods.md §6).
+
+Why a table
+    In the time loop every loaded contact point needs its creep forces twice per step;
+    the direct FASTSIM with m x n cells costs about 1 µs per point and is about three
+    quarters of the dynamics' time. The wear post-processing keeps the direct method
+    with its full cell field; only the forces in the equations of motion may come from
+    this table (``contact.creep_forces: table``).
+
+The exact similarity it rests on
+    With x = a x', y = b y' and tractions in units of mu p_N, p_N = N/(a b), FASTSIM's
+    strip recurrence (flexibilities L1 = 8a/(3 G C11), L2 = 8a/(3 G C22),
+    L3 = pi a sqrt(a/b)/(4 G C23)) becomes
+
+        d tau'_x/dx' = -(3/8) xi'  + (4/pi) phi' (b/a) y'
+        d tau'_y/dx' = -(3/8) eta' - (4/pi) phi' x'
+
+    with the normalised creepages (Kalker's and Polach's normalisation, c = sqrt(a b))
+
+        xi'  = G c^2 C11 xi  / (mu N),
+        eta' = G c^2 C22 eta / (mu N),
+        phi' = G c^3 C23 phi / (mu N),
+
+    and a bound |tau'| <= p'(x', y') whose shape depends only on m, n and the bound
+    (parabolic or elliptic), the cells being the same fractions of the ellipse for every
+    a, b. Hence, exactly (to rounding) and for the same m x n cells,
+
+        (Fx, Fy) / (mu N) = T_F(xi', eta', phi', a/b),   Mz / (mu N c) = T_M(xi', eta', phi', a/b).
+
+    FaStrip obeys the same similarity (its strip creepages are k xi with
+    k = 4 G a b C11/(3 pi mu N), its pressure scales as N/(a b)).
+
+Symmetries (exact): (xi, eta, phi) -> -(xi, eta, phi) changes the sign of all three
+totals; (xi, eta, phi) -> (xi, -eta, -phi) (the mirror y -> -y) changes the sign of Fy
+and Mz. The table therefore holds xi' >= 0 and eta' >= 0 only.
+
+Layout and interpolation
+    - spin as phi_hat = phi' max(1, b/a): for a long, narrow patch (a < b) the spin
+      term of the longitudinal traction, phi' (b/a) y', sets the scale; taken at each
+      a/b node's own ratio, so that the interpolation in a/b joins the same phi';
+    - creepage axes on nodes uniform in t = asinh(u/u0), u0 = 0.5, so that the nodes
+      are dense (about 0.15 apart) where FASTSIM leaves its linear range and wide where
+      the totals saturate; one node beyond each end for the cubic;
+    - ln(a/b) on uniform nodes from -3 to 3 (a/b from 0.05 to 20; clamped outside);
+    - cubic Catmull-Rom interpolation in t along the three creepage axes, linear in
+      ln(a/b): 4 x 4 x 4 x 2 nodes per look-up, continuous with continuous first
+      derivatives in the creepages;
+    - beyond the last node (|u| = 60, some twenty times the creepage of full sliding)
+      the three normalised creepages are scaled down together: in full sliding the
+      totals depend only on the direction of (xi, eta, phi).
+
+The error against the direct FASTSIM is stated and checked in
+tests/contact/test_creep_table.py (random samples and the points of the R500 run);
+benchmarks/contact.py prints the time per look-up.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+from functools import lru_cache
+from pathlib import Path
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from wearsim.contact.fastsim import fastrip_totals_nb, fastsim_totals_nb
+
+__all__ = [
+    "CreepTable",
+    "build_creep_table",
+    "creep_table_forces_nb",
+    "empty_creep_table",
+    "normalised_creepages",
+]
+
+# grid: u0, nodes per creepage axis (from 0), spin nodes (symmetric), ln(a/b) range and nodes
+U0 = 0.5
+U_MAX = 60.0
+N_CREEP = 20
+N_SPIN = 39
+LN_AB = (-3.0, 3.0)
+N_AB = 13
+# method codes of the table (the tangential method it tabulates)
+TAB_FASTSIM_PARABOLIC, TAB_FASTSIM_ELLIPTIC, TAB_FASTRIP = 0, 1, 2
+# grid fields: u0, t step of xi'/eta', t step of phi_hat, ln(a/b) start, its step, u_max
+(G_U0, G_H, G_HP, G_LN0, G_DLN, G_UMAX) = range(6)
+
+
+class CreepTable(NamedTuple):
+    """Normalised totals ``values`` (N_AB, N_CREEP + 2, N_CREEP + 2, N_SPIN + 2, 3):
+    Fx/(mu N), Fy/(mu N), Mz/(mu N c) at (ln(a/b), xi', eta', phi_hat) nodes; ``grid``
+    the G_* parameters of the nodes. Empty (one node) when the direct method is used."""
+
+    values: np.ndarray
+    grid: np.ndarray
+
+
+def empty_creep_table() -> CreepTable:
+    """A placeholder of the table's types, for the direct method."""
+    return CreepTable(np.zeros((1, 1, 1, 1, 3)), np.zeros(6))
+
+
+def _grid() -> np.ndarray:
+    g = np.zeros(6)
+    g[G_U0] = U0
+    g[G_H] = math.asinh(U_MAX / U0) / (N_CREEP - 1)
+    g[G_HP] = math.asinh(U_MAX / U0) / ((N_SPIN - 1) // 2)
+    g[G_LN0] = LN_AB[0]
+    g[G_DLN] = (LN_AB[1] - LN_AB[0]) / (N_AB - 1)
+    g[G_UMAX] = U_MAX
+    return g
+
+
+@nb.njit(cache=True)
+def normalised_creepages(a, b, N, mu, G, c11, c22, c23, cx, cy, sp):
+    """(xi', eta', phi') = G c^2 C11 xi/(mu N), G c^2 C22 eta/(mu N), G c^3 C23 phi/(mu N),
+    c = sqrt(a b) (a, b in m, N in N, G in Pa, spin in 1/m)."""
+    c = math.sqrt(a * b)
+    k = G * c * c / (mu * N)
+    return k * c11 * cx, k * c22 * cy, k * c * c23 * sp
+
+
+@nb.njit(cache=True)
+def _fill(values, grid, m, n, code):
+    """Totals of the normalised contact (a b = 1, N = mu = G = C_ij = 1) at every node."""
+    nq, nx, ny, npp = values.shape[0], values.shape[1], values.shape[2], values.shape[3]
+    u0, h, hp = grid[G_U0], grid[G_H], grid[G_HP]
+    half = (npp - 3) // 2
+    for q in range(nq):
+        ratio = math.exp(grid[G_LN0] + q * grid[G_DLN])
+        a = math.sqrt(ratio)
+        b = 1.0 / a
+        spin_scale = max(1.0, 1.0 / ratio)
+        for i in range(nx):
+            xi = u0 * math.sinh((i - 1) * h)
+            for j in range(ny):
+                eta = u0 * math.sinh((j - 1) * h)
+                for k in range(npp):
+                    phi = u0 * math.sinh((k - 1 - half) * hp) / spin_scale
+                    if code == TAB_FASTRIP:
+                        r = fastrip_totals_nb(a, b, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, xi, eta, phi,
+                                              m, n)
+                    else:
+                        r = fastsim_totals_nb(a, b, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, xi, eta, phi,
+                                              m, n, code == TAB_FASTSIM_PARABOLIC)
+                    values[q, i, j, k, 0] = r[0]
+                    values[q, i, j, k, 1] = r[1]
+                    values[q, i, j, k, 2] = r[2]
+
+
+def _cache_file(m: int, n: int, code: int) -> Path | None:
+    """Where the table of (m, n, code) is kept between runs: beside numba's cache
+    (NUMBA_CACHE_DIR) or in the user's cache folder; named by a digest of the kernels'
+    source and the grid, so that a changed FASTSIM never reads an old table."""
+    import wearsim.contact.fastsim as fs
+
+    root = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+        "wearsim")
+    try:
+        src = Path(fs.__file__).read_bytes() + Path(__file__).read_bytes()
+    except OSError:
+        return None
+    key = hashlib.sha256(src + repr((_grid().tolist(), N_AB, N_CREEP, N_SPIN)).encode())
+    return Path(root) / f"creep_table_{code}_{m}x{n}_{key.hexdigest()[:16]}.npy"
+
+
+def _load_or_build(m: int, n: int, code: int) -> np.ndarray:
+    path = _cache_file(m, n, code)
+    shape = (N_AB, N_CREEP + 2, N_CREEP + 2, N_SPIN + 2, 3)
+    if path is not None and path.is_file():
+        try:
+            values = np.load(path, allow_pickle=False)
+            if values.shape == shape and values.dtype == np.float64:
+                return values
+        except (OSError, ValueError):
+            pass
+    values = np.empty(shape)
+    _fill(values, _grid(), m, n, code)
+    if path is not None:
+        try:  # written whole, then renamed: a reader never sees half a table
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            with open(tmp, "wb") as fh:
+                np.save(fh, values, allow_pickle=False)
+            os.replace(tmp, path)
+        except OSError:
+            pass  # no cache: the table is rebuilt by the next process
+    return values
+
+
+@lru_cache(maxsize=8)
+def build_creep_table(m: int, n: int, method: str = "fastsim",
+                      bound: str = "parabolic") -> CreepTable:
+    """The normalised table of FASTSIM (``bound`` parabolic or elliptic) or FaStrip
+    (``method="fastrip"``) on m x n cells: built once per process (about 0.5 s for
+    FASTSIM 12 x 12), kept on disk between runs when the cache folder is writable."""
+    code = (TAB_FASTRIP if method == "fastrip" else
+            TAB_FASTSIM_PARABOLIC if bound == "parabolic" else TAB_FASTSIM_ELLIPTIC)
+    values = _load_or_build(int(m), int(n), code)
+    values.setflags(write=False)
+    return CreepTable(values, _grid())
+
+
+@nb.njit(cache=True, inline="always")
+def _catmull_rom(u):
+    """Catmull-Rom weights of the four nodes around fraction u in [0, 1)."""
+    u2 = u * u
+    u3 = u2 * u
+    return (-0.5 * u3 + u2 - 0.5 * u, 1.5 * u3 - 2.5 * u2 + 1.0,
+            -1.5 * u3 + 2.0 * u2 + 0.5 * u, 0.5 * u3 - 0.5 * u2)
+
+
+@nb.njit(cache=True, inline="always")
+def _node(t, last):
+    """First of the four nodes (table index) and the weights for coordinate t >= 0
+    (node t = 0 at table index 1); last: the highest cell start."""
+    i = min(int(t), last)
+    return i, _catmull_rom(t - i)
+
+
+@nb.njit(cache=True)
+def _lookup(tab, ln_ab, xi, eta, phi):
+    """Normalised totals at xi' >= 0, eta' >= 0, phi' (already clamped to the grid). The
+    spin coordinate phi_hat is taken at each of the two a/b nodes' own scale, so that the
+    interpolation in a/b joins values at the same phi'."""
+    v = tab.values
+    g = tab.grid
+    u = (ln_ab - g[G_LN0]) / g[G_DLN]
+    u = min(max(u, 0.0), v.shape[0] - 1.000001)
+    q = int(u)
+    wq = u - q
+    i, wi = _node(math.asinh(xi / g[G_U0]) / g[G_H], v.shape[1] - 4)
+    j, wj = _node(math.asinh(eta / g[G_U0]) / g[G_H], v.shape[2] - 4)
+    half = (v.shape[3] - 3) // 2
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for dq in range(2):
+        cq = wq if dq == 1 else 1.0 - wq
+        spin_scale = max(1.0, math.exp(-(g[G_LN0] + (q + dq) * g[G_DLN])))
+        t = math.asinh(phi * spin_scale / g[G_U0]) / g[G_HP] + half
+        k, wk = _node(min(max(t, 0.0), 2.0 * half), v.shape[3] - 4)
+        for di in range(4):
+            ci = cq * wi[di]
+            for dj in range(4):
+                cj = ci * wj[dj]
+                row = v[q + dq, i + di, j + dj]
+                for dk in range(4):
+                    ck = cj * wk[dk]
+                    fx += ck * row[k + dk, 0]
+                    fy += ck * row[k + dk, 1]
+                    mz += ck * row[k + dk, 2]
+    return fx, fy, mz
+
+
+@nb.njit(cache=True)
+def creep_table_forces_nb(tab, a, b, N, mu, G, c11, c22, c23, cx, cy, sp):
+    """Tangential forces (Fx, F_eta, Mz) on the wheel [N, N, N m] from the table ``tab``
+    (:func:`build_creep_table`), the same arguments and signs as
+    :func:`wearsim.contact.fastsim.fastsim_totals_nb`."""
+    if not (mu * N > 0.0):
+        return 0.0, 0.0, 0.0
+    xi, eta, phi = normalised_creepages(a, b, N, mu, G, c11, c22, c23, cx, cy, sp)
+    s_all = 1.0
+    if xi < 0.0:  # all three signs turn
+        xi, eta, phi, s_all = -xi, -eta, -phi, -1.0
+    s_mirror = 1.0
+    if eta < 0.0:  # the mirror y -> -y turns Fy and Mz
+        eta, phi, s_mirror = -eta, -phi, -1.0
+    phi_hat = phi * max(1.0, b / a)
+    umax = tab.grid[G_UMAX]
+    lam = 1.0
+    if xi > umax:
+        lam = umax / xi
+    if eta * lam > umax:
+        lam = umax / eta
+    if abs(phi_hat) * lam > umax:
+        lam = umax / abs(phi_hat)
+    fx, fy, mz = _lookup(tab, math.log(a / b), lam * xi, lam * eta, lam * phi)
+    scale = s_all * mu * N
+    return scale * fx, scale * s_mirror * fy, scale * s_mirror * math.sqrt(a * b) * mz
