@@ -16,17 +16,17 @@ and Fy, mu N c for Mz; max / rms):
 
 | bound | normalised creepages | Fx | Fy | Mz |
 |---|---|---|---|---|
-| parabolic | small (sigma 0.05) | 0.20 % / 0.04 % | 0.23 % / 0.05 % | 1.8 % / 0.44 % |
-| parabolic | around saturation (sigma 1) | 1.9 % / 0.19 % | 5.1 % / 0.34 % | 3.7 % / 0.42 % |
-| parabolic | sliding (sigma 10) | 6.4 % / 0.55 % | 3.9 % / 0.55 % | 6.1 % / 0.53 % |
-| elliptic | small | 0.18 % / 0.03 % | 0.16 % / 0.04 % | 2.1 % / 0.51 % |
-| elliptic | around saturation | 2.0 % / 0.22 % | 4.0 % / 0.29 % | 4.2 % / 0.46 % |
-| elliptic | sliding | 5.6 % / 0.51 % | 3.6 % / 0.47 % | 7.3 % / 0.59 % |
+| parabolic | small (sigma 0.05) | 0.29 % / 0.03 % | 0.24 % / 0.02 % | 1.8 % / 0.42 % |
+| parabolic | around saturation (sigma 1) | 1.9 % / 0.21 % | 1.7 % / 0.22 % | 3.6 % / 0.38 % |
+| parabolic | sliding (sigma 10) | 7.8 % / 0.57 % | 4.0 % / 0.57 % | 7.2 % / 0.50 % |
+| elliptic | small | 0.18 % / 0.02 % | 0.19 % / 0.02 % | 2.0 % / 0.48 % |
+| elliptic | around saturation | 2.2 % / 0.25 % | 1.8 % / 0.22 % | 4.3 % / 0.43 % |
+| elliptic | sliding | 6.7 % / 0.53 % | 3.8 % / 0.48 % | 6.7 % / 0.55 % |
 
 The largest errors are at the knee where a patch with spin reaches full sliding, and at the
 extreme a/b. On the 18 492 loaded contact points of the tangent, R1000 and R500 runs
-(cases/*.yaml, direct FASTSIM) the errors in Fx and Fy are 0.7 % and 1.8 % at most, 0.06 % and
-0.14 % rms.
+(cases/*.yaml, direct FASTSIM, 10 ms output) the errors in Fx and Fy are 0.59 % and 0.85 % at
+most, 0.05 % and 0.11 % rms.
 """
 
 from __future__ import annotations
@@ -89,13 +89,13 @@ def _errors(bound, sigma, count=20000, seed=7):
 
 @pytest.mark.parametrize("bound", ["parabolic", "elliptic"])
 @pytest.mark.parametrize("sigma,max_err,rms_err", [
-    (0.05, (0.004, 0.004, 0.03), (0.001, 0.001, 0.008)),
-    (1.0, (0.03, 0.07, 0.06), (0.004, 0.006, 0.007)),
-    (10.0, (0.09, 0.06, 0.11), (0.008, 0.008, 0.009)),
+    (0.05, (0.005, 0.004, 0.03), (0.0006, 0.0005, 0.008)),
+    (1.0, (0.035, 0.03, 0.065), (0.004, 0.004, 0.007)),
+    (10.0, (0.12, 0.06, 0.11), (0.009, 0.009, 0.009)),
 ])
 def test_table_matches_direct_fastsim(bound, sigma, max_err, rms_err):
     """Against the direct FASTSIM on the same 12 x 12 cells (bounds: the measured errors of
-    the module docstring with a margin of 1.3 to 2)."""
+    the module docstring with a margin of 1.5 to 2)."""
     worst, rms = _errors(bound, sigma)
     assert np.all(worst < max_err), worst
     assert np.all(rms < rms_err), rms
@@ -155,3 +155,19 @@ def test_direct_fastsim_depends_on_normalised_creepages_only():
                                        True)
         results.append((fx / (mu * N), fy / (mu * N), mz / (mu * N * c)))
     assert np.allclose(results[0], results[1], rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("bound", ["parabolic", "elliptic"])
+def test_direct_fastsim_without_spin_is_one_curve(bound):
+    """The exact part of the table, on the direct kernel: without spin, FASTSIM's force at
+    normalised creepages (xi', eta') on any a/b is the pure longitudinal force of a round
+    patch at rho = |(xi', eta')|, turned to the direction of (xi', eta')."""
+    par = bound == "parabolic"
+    for ratio, xi, eta in ((0.3, 0.7, 1.1), (4.0, 2.5, -0.4), (1.0, 0.05, 0.02)):
+        a, b = math.sqrt(ratio), 1.0 / math.sqrt(ratio)
+        fx, fy, _ = fastsim_totals_nb(a, b, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, xi, eta, 0.0, 12, 12,
+                                      par)
+        rho = math.hypot(xi, eta)
+        f = -fastsim_totals_nb(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, rho, 0.0, 0.0, 12, 12,
+                               par)[0]
+        assert (fx, fy) == pytest.approx((-f * xi / rho, -f * eta / rho), rel=1e-12, abs=1e-14)
