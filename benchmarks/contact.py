@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import time
 
+import numba as nb
 import numpy as np
 
-from wearsim.contact.fastsim import _batch
+from wearsim.contact.creep_table import build_creep_table, creep_table_forces_nb
+from wearsim.contact.fastsim import _batch, fastsim_totals_nb
 from wearsim.contact.hertz import hertz_ellipse
 from wearsim.contact.kalker import creep_coefficients
 
@@ -63,7 +65,46 @@ def hertz_per_second(count: int = 100_000, repeats: int = 3) -> float:
     return count / best
 
 
+@nb.njit
+def _table_loop(tab, a, b, N, mu, G, c11, c22, c23, cx, cy, sp):
+    s = 0.0
+    for k in range(a.size):
+        s += creep_table_forces_nb(tab, a[k], b[k], N[k], mu[k], G[k], c11[k], c22[k], c23[k],
+                                   cx[k], cy[k], sp[k])[1]
+    return s
+
+
+@nb.njit
+def _direct_loop(a, b, N, mu, G, c11, c22, c23, cx, cy, sp):
+    s = 0.0
+    for k in range(a.size):
+        s += fastsim_totals_nb(a[k], b[k], N[k], mu[k], G[k], c11[k], c22[k], c23[k], cx[k],
+                               cy[k], sp[k], 12, 12, True)[1]
+    return s
+
+
+def table_versus_direct(scale: float, count: int = 200_000, repeats: int = 3):
+    """Microseconds per contact of the creep-force table and of the direct FASTSIM 12 x 12
+    (the dynamics' defaults), the contacts' creepages multiplied by ``scale``."""
+    c = _contacts(count, seed=2)
+    args = (c["a"], c["b"], c["N"], c["mu"], c["G"], c["C11"], c["C22"], c["C23"],
+            scale * c["cx"], scale * c["cy"], scale * c["sp"])
+    tab = build_creep_table(12, 12)
+    best = [np.inf, np.inf]
+    for _ in range(repeats):  # alternately
+        for k, run in enumerate((lambda: _table_loop(tab, *args), lambda: _direct_loop(*args))):
+            run()
+            t0 = time.perf_counter()
+            run()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    return best[0] / count * 1e6, best[1] / count * 1e6
+
+
 def main() -> None:
+    for scale, label in ((0.02, "small creepage"), (1.0, "adhesion to sliding")):
+        t, d = table_versus_direct(scale)
+        print(f"creep forces, {label:20s}: table {t:.3f} us, direct FASTSIM 12x12 {d:.3f} us "
+              "per contact")
     print("single core, numba without parallel loops")
     print(f"{'method':22s} {'m x n':>7s} {'batch':>6s} {'cells/s':>10s} {'contacts/s':>11s}")
     for label, fastrip, parabolic in (("fastsim parabolic", False, True),
