@@ -66,13 +66,33 @@ def _check_wheels(h, climb_time, climbing, unloaded, unloaded2, timers, hist_unl
     return S_OK
 
 
+@nb.njit(**NO_REFCOUNT)
+def _store(hist, j, t, x, out):
+    """Output j: time, state and contact outputs (explicit loops: numba's array-slice
+    assignment took about 5 s of the first compilation)."""
+    hist.time[j] = t
+    for q in range(x.size):
+        hist.state[j, q] = x[q]
+    pts, hp = out.points, hist.points
+    for a in range(pts.shape[0]):
+        for b in range(pts.shape[1]):
+            for c in range(pts.shape[2]):
+                for d in range(pts.shape[3]):
+                    hp[j, a, b, c, d] = pts[a, b, c, d]
+            for c in range(out.yq.shape[2]):
+                hist.yq[j, a, b, c] = out.yq[a, b, c]
+
+
 @nb.njit(cache=True)
-def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0, info):
+def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0, info, npass):
     """Fixed-step Heun over steps step0 .. step0 + n_steps (x is advanced in place).
 
     Stores every n_every-th global step from output index j0 (the last state only when
     ``final``). ``timers`` are kept between calls. Returns (status, global step, next
-    output index); ``info`` the wheelset and side of a failure (-1: divergence)."""
+    output index); ``info`` the wheelset and side of a failure (-1: divergence).
+    ``npass``: passes of the contact equilibrium per evaluation (1), an argument rather
+    than a literal so that the equations of motion compile once, for this loop and for
+    the calls from Python (numba specialises a callee on a literal integer argument)."""
     nx = x.size
     k1 = np.zeros(nx)
     k2 = np.zeros(nx)
@@ -89,7 +109,7 @@ def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0,
             break
         g = step0 + step
         t = g * h
-        st = rhs(t, x, k1, inp, mem, out, 1)
+        st = rhs(t, x, k1, inp, mem, out, npass)
         if st != S_OK:
             return st, g, j
         st = _check_wheels(h, climb_time, out.climbing, out.unloaded, out2.unloaded, timers,
@@ -97,16 +117,13 @@ def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0,
         if st != S_OK:
             return st, g, j
         if g % n_every == 0 and j < hist.time.size:
-            hist.time[j] = t
-            hist.state[j] = x
-            hist.points[j] = out.points
-            hist.yq[j] = out.yq
+            _store(hist, j, t, x, out)
             j += 1
         if step == n_steps:
             break
         for q in range(nx):
             xp[q] = x[q] + h * k1[q]
-        st = rhs(t + h, xp, k2, inp, mem, out2, 1)
+        st = rhs(t + h, xp, k2, inp, mem, out2, npass)
         if st != S_OK:
             return st, g, j
         for q in range(nx):

@@ -410,7 +410,7 @@ def simulate(model: Model, duration: float, time_step: float = 5e-4,
         todo = min(chunk, n_steps - step)
         final = step + todo == n_steps
         st, g, j = heun_steps(x, step, todo, final, float(time_step), n_every, model.inputs,
-                              mem, timers, hist, j, info)
+                              mem, timers, hist, j, info, 1)
         if st != S_OK:
             _raise(st, info, g * time_step, model)
         step += todo

@@ -4,14 +4,14 @@ numba compiles the kernels on their first call and keeps them in its cache
 (``cache=True``: beside the installed sources), so only the first run of an
 installation pays for the compilation. The time integration is by far the
 largest part of it and does not depend on the contact geometry kernels, so on
-that first run :func:`compile_in_background` compiles it in two separate
-processes (the equations of motion as called from Python, and the integration
-with the equations as it calls them: numba compiles that kernel twice), on a
-synthetic contact table of the case's grid (only the types of the arguments
-matter), while the run builds its contact tables; the run waits for them
-(:func:`wait_for_kernels`) before its first simulation, which then loads the
-kernels from the cache. A later run finds the cache and starts no process. The
-run never depends on them: a kernel they did not compile is compiled by the run.
+that first run :func:`compile_in_background` compiles it in a separate process
+(a two-step simulation, which compiles the equations of motion once, as called
+from Python and as the integration calls them), on a synthetic contact table of
+the case's grid (only the types of the arguments matter), while the run builds
+its contact tables; the run waits for it (:func:`wait_for_kernels`) before its
+first simulation, which then loads the kernels from the cache. A later run finds
+the cache and starts no process. The run never depends on it: a kernel it did not
+compile is compiled by the run.
 """
 
 from __future__ import annotations
@@ -39,18 +39,17 @@ def kernels_cached() -> bool:
 
 
 def compile_in_background(case: Case) -> bool:
-    """Start compiling the dynamics kernels for ``case`` in separate processes.
+    """Start compiling the dynamics kernels for ``case`` in a separate process.
 
-    Returns True when processes were started (the kernels were not cached), False
+    Returns True when the process was started (the kernels were not cached), False
     when there is nothing to do (cached, or no way to fork on this platform).
     """
     if _pending or kernels_cached() or not sys.platform.startswith("linux"):
         return False
     context = multiprocessing.get_context("fork")
-    for target in (_compile_equations, _compile_integration):
-        process = context.Process(target=_child, args=(target, case), daemon=True)
-        process.start()
-        _pending.append(process)
+    process = context.Process(target=_child, args=(_compile_dynamics, case), daemon=True)
+    process.start()
+    _pending.append(process)
     return True
 
 
@@ -77,23 +76,13 @@ def _model(case: Case):
     return model
 
 
-def _compile_equations(case: Case) -> None:
-    """The equations of motion as ``simulate`` calls them from Python (settling the contact
-    memories): one of the two compilations of the largest kernel."""
+def _compile_dynamics(case: Case) -> None:
+    """The equations of motion and the time integration, by a two-step simulation (the
+    equations are compiled once: the integration passes ``npass`` as a run-time integer,
+    as the calls from Python do)."""
     from wearsim.dynamics import model as dynamics
 
     model = _model(case)
-    x, mem_u, mem_w = dynamics.initial_state(model)
-    dynamics.evaluate(model, 0.0, x, mem_u, mem_w, npass=4)
-
-
-def _compile_integration(case: Case) -> None:
-    """The time integration and the equations of motion as it calls them (the other
-    compilation), in parallel with :func:`_compile_equations`, by a two-step simulation."""
-    from wearsim.dynamics import model as dynamics
-
-    model = _model(case)
-    dynamics.evaluate = lambda *args, **kwargs: None  # compiled by the other process
     dt = case.simulation.time_step
     dynamics.simulate(model, 2 * dt, dt, dt)
 
