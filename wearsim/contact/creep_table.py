@@ -58,9 +58,9 @@ Layout and interpolation
       the three normalised creepages are scaled down together: in full sliding the
       totals depend only on the direction of (xi, eta, phi).
 
-Cost: building the table takes about 1.5 s of one core for FASTSIM 12 x 12 (once: it is
-kept on disk, beside numba's cache); a look-up about 0.3 µs against 0.5-1.2 µs for the
-direct FASTSIM 12 x 12 (benchmarks/README.md).
+Cost: building the table takes about 2.6 s of one core for FASTSIM 12 x 12 and 10 s for
+FaStrip (once: it is kept on disk, beside numba's cache); a look-up about 0.3 µs against
+0.5-1.2 µs for the direct FASTSIM 12 x 12 (benchmarks/README.md).
 
 The error against the direct FASTSIM is stated and checked in
 tests/contact/test_creep_table.py (random samples; the points of the tangent, R1000 and
@@ -258,8 +258,9 @@ def _load_or_build(m: int, n: int, code: int) -> tuple[np.ndarray, np.ndarray]:
 def build_creep_table(m: int, n: int, method: str = "fastsim",
                       bound: str = "parabolic") -> CreepTable:
     """The normalised table of FASTSIM (``bound`` parabolic or elliptic) or FaStrip
-    (``method="fastrip"``) on m x n cells: built once per process (about 0.5 s for
-    FASTSIM 12 x 12), kept on disk between runs when the cache folder is writable."""
+    (``method="fastrip"``) on m x n cells (about 2.6 s of one core for FASTSIM 12 x 12,
+    10 s for FaStrip), kept on disk and loaded in milliseconds by later runs when the
+    cache folder is writable; one copy per process."""
     code = (TAB_FASTRIP if method == "fastrip" else
             TAB_FASTSIM_PARABOLIC if bound == "parabolic" else TAB_FASTSIM_ELLIPTIC)
     values, radial = _load_or_build(int(m), int(n), code)
