@@ -44,13 +44,16 @@ def main() -> None:
         ("case defaults (dt 0.5 ms, FASTSIM 12x12)", ()),
         ("dt 1 ms, FASTSIM 12x12 (new profiles)", ("simulation.time_step=0.001",)),
         ("dt 0.5 ms, FASTSIM 16x16", ("contact.m=16", "contact.n=16")),
+        ("case defaults, creep forces from the table", ("contact.creep_forces=table",)),
+        ("case defaults, direct again (A/B)", ()),
         ("Kik-Piotrowski contact (contact.normal kp)", ("contact.normal=kp",)),
     ):
         duration, wall, _ = run(overrides)
         walls[label] = wall
         print(f"{label:42s} {duration:11.2f} {wall:8.3f} {duration / wall:7.1f}")
-    ratio = walls["Kik-Piotrowski contact (contact.normal kp)"] / walls[
-        "case defaults (dt 0.5 ms, FASTSIM 12x12)"]
+    hertz = min(walls["case defaults (dt 0.5 ms, FASTSIM 12x12)"],
+                walls["case defaults, direct again (A/B)"])
+    ratio = walls["Kik-Piotrowski contact (contact.normal kp)"] / hertz
     print(f"Kik-Piotrowski / Hertz dynamics wall time: {ratio:.2f} (aim: at most 2)")
     print(f"Kik-Piotrowski table of the case (601 positions, both wheels, made once per "
           f"worn profile): {kp_table_time():.2f} s")

@@ -244,5 +244,6 @@ def model_from_case(case: Case, section: int = 0,
     model = build_model(vehicle, tables, line, V, friction=section_friction(case, section),
                         youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
                         m=c.m, n=c.n, bound=c.bound, method=c.method, irregularities=irr,
-                        spin=spin, kp=kp if c.normal == "kp" else None)
+                        spin=spin, kp=kp if c.normal == "kp" else None,
+                        creep_forces=c.creep_forces)
     return model, vehicle, track.length / V

@@ -163,7 +163,7 @@ def rhs(t, x, dxdt, inp, mem, out, npass):
     sl = Slots(np.zeros((SL_NF, 2, P)), np.zeros((2, 2, P), dtype=np.int64),
                np.zeros((2, P, KP_NF)), np.zeros((2, P)), np.zeros((SL_NF, 2, 1)))
     kp = inp.kp
-    creep = (par.friction, par.shear_modulus, inp.m, inp.n, inp.method)
+    creep = (par.friction, par.shear_modulus, inp.m, inp.n, inp.method, inp.creep_table)
     for i in range(4):
         geometry = line_at(s_w[i], line)
         if kp.approach.size == 0:  # Hertz: the rigid points (Kik-Piotrowski: per pass)

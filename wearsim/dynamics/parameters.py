@@ -18,11 +18,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from wearsim.contact.creep_table import CreepTable
 from wearsim.dynamics.tables import PackedKP, PackedTable
 from wearsim.dynamics.vehicle import GRAVITY, Vehicle
 
-# tangential model code of Inputs.method
-METHOD_FASTSIM_PARABOLIC, METHOD_FASTSIM_ELLIPTIC, METHOD_FASTRIP = 0, 1, 2
+# tangential model code of Inputs.method; METHOD_TABLE: from Inputs.creep_table
+METHOD_FASTSIM_PARABOLIC, METHOD_FASTSIM_ELLIPTIC, METHOD_FASTRIP, METHOD_TABLE = 0, 1, 2, 3
 
 
 class Parameters(NamedTuple):
@@ -106,6 +107,7 @@ class Inputs(NamedTuple):
     n: int                        # cells per strip
     method: int                   # METHOD_*
     kp: PackedKP                  # Kik-Piotrowski patches (empty: Hertz contact)
+    creep_table: CreepTable       # normalised creep forces (METHOD_TABLE; else a placeholder)
 
 
 class Memory(NamedTuple):
