@@ -318,9 +318,13 @@ def test_ctrl_c_exits_130_and_says_how_to_continue(tmp_path):
     out = tmp_path / "r.h5"
     sets = [a for s in ("run.steps=20", *SMALL[1:]) for a in ("--set", s)]
     args = ["run", str(R500), "-o", str(out), *sets, "--quiet"]
+    # Ctrl-C's default action in the child even when this process ignores SIGINT (a job
+    # started in the background of a non-interactive shell does, and Python then keeps
+    # ignoring it instead of raising KeyboardInterrupt)
     proc = subprocess.Popen([sys.executable, "-m", "wearsim.cli", *args],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            env=_env())
+                            env=_env(),
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and not out.exists():
         time.sleep(0.05)
