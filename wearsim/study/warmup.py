@@ -26,7 +26,9 @@ import numpy as np
 
 from wearsim.case.schema import Case
 
-_pending: list = []  # the compiling process, while it runs
+# the compiling process while it runs: (process, event set when it ends, pid of its parent)
+_pending: list = []
+_WAIT_ELSEWHERE = 600.0  # s: longest wait of a process that did not start the compilation
 
 
 def kernels_cached() -> bool:
@@ -47,25 +49,37 @@ def compile_in_background(case: Case) -> bool:
     if _pending or kernels_cached() or not sys.platform.startswith("linux"):
         return False
     context = multiprocessing.get_context("fork")
-    process = context.Process(target=_child, args=(_compile_dynamics, case), daemon=True)
+    done = context.Event()
+    process = context.Process(target=_child, args=(_compile_dynamics, case, done),
+                              daemon=True)
     process.start()
-    _pending.append(process)
+    _pending.append((process, done, os.getpid()))
     return True
 
 
 def wait_for_kernels() -> None:
-    """Wait for a compilation started by :func:`compile_in_background` (no-op otherwise)."""
+    """Wait for a compilation started by :func:`compile_in_background` (no-op otherwise).
+
+    The process that started it joins it; a process forked from that one afterwards (a
+    worker of ``run.workers``, which inherits the list) cannot join another's child and
+    waits for its end event instead (at most :data:`_WAIT_ELSEWHERE`, then it compiles what
+    it still needs itself)."""
     while _pending:
-        _pending.pop().join()
+        process, done, parent = _pending.pop()
+        if os.getpid() == parent:
+            process.join()
+        else:
+            done.wait(_WAIT_ELSEWHERE)
 
 
-def _child(target, case: Case) -> None:
+def _child(target, case: Case, done) -> None:
     """Run one compilation; whatever happens, the run itself compiles what is still missing."""
     try:
         target(case)
     except Exception:  # noqa: BLE001 - only a head start: the run does not depend on it
         pass
     finally:
+        done.set()
         os._exit(0)  # no atexit handlers of the parent in this copy of it
 
 
