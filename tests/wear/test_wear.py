@@ -195,8 +195,9 @@ def test_repeated_flange_face_wear_keeps_the_profile_smooth():
     """60 updates of 0.1 mm (a 0.8 mm wide band climbing S1002's 70° flange face 0.1 mm per
     update, as flange wear does in R500): the profile stays single-valued and measurable,
     its slope changes by less than 5° from one grid point to the next, and each update
-    removes its area. Moving the points along the normal of the unsmoothed z(y) folded
-    the profile at the 25th update (its slope ripple grew from 1° to 29° per point)."""
+    removes its area within 2 % (measured: 2.6°, 0.6 %). Moving the points along the
+    normal of the unsmoothed z(y) folded the profile at the 25th update (its slope ripple
+    grew from 1° to 29° per point)."""
     wheel = s1002()
     y = wheel.y.copy()
     for it in range(60):

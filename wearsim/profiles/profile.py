@@ -603,8 +603,9 @@ def worn_profile(wheel: Profile, y: ArrayLike, depth: ArrayLike) -> Profile:
     ``depth`` is the radial depth (worn volume per ring area, see
     :mod:`wearsim.wear.postprocess`) at the lateral positions ``y`` (zero outside them).
     Each profile point moves along the inward normal by the normal depth
-    ``w = d cos γ`` (γ = atan(dz/dy) the local slope of the profile smoothed at a 1 mm
-    cut-off along its length, :func:`_smoothed_normal`), which removes the same area:
+    ``w = d cos γ`` (γ = atan(dz/dy) the local slope of the profile smoothed along its
+    length with half amplitude at 1 mm, :func:`_smoothed_normal`), which removes the same
+    area:
 
         y_new = y + w sin γ,      z_new = z - w cos γ
 
@@ -634,24 +635,29 @@ def worn_rail_profile(rail: Profile, y: ArrayLike, depth: ArrayLike) -> Profile:
 
 
 NORMAL_CUTOFF = 1e-3  # m: the worn points move along the normal of the profile smoothed so
+_NORMAL_STEP = 2e-5   # m: chord-length step of that smoothing
 
 
 def _smoothed_normal(p: Profile) -> tuple[np.ndarray, np.ndarray]:
     """cos γ and sin γ of the profile's slope at its points, from ``y(s), z(s)`` smoothed
-    along the chord length ``s`` with cut-off :data:`NORMAL_CUTOFF` (as :func:`smooth`).
+    along the chord length ``s`` by a Gaussian with half amplitude at the wavelength
+    :data:`NORMAL_CUTOFF` (``σ = sqrt(2 ln 2) / (2 π)`` times it; ``y, z`` resampled every
+    :data:`_NORMAL_STEP` of ``s`` first, so that the filter is one convolution).
 
     Why: on a steep flange face the slope of the interpolating ``z(y)`` carries the
     grid-scale ripple of the last update; moving the points along that normal amplifies
     it from step to step (on S1002's 70° face 0.1 mm steps fold the profile within about
     25 updates). The smoothed normal removes the same area to first order and does not
     feed the ripple back."""
+    from scipy.ndimage import gaussian_filter1d
+
     s = _chord_length(p.y, p.z)
-    w = _spacing_weights(s)
-    lam = smoothing_lambda(NORMAL_CUTOFF)
-    dy = make_smoothing_spline(s, p.y, w=w, lam=lam).derivative()(s)
-    dz = make_smoothing_spline(s, p.z, w=w, lam=lam).derivative()(s)
-    norm = np.hypot(dy, dz)
-    return dy / norm, dz / norm
+    su = np.arange(0.0, s[-1] + 0.5 * _NORMAL_STEP, _NORMAL_STEP)
+    sigma = NORMAL_CUTOFF * math.sqrt(2.0 * math.log(2.0)) / (2.0 * math.pi) / _NORMAL_STEP
+    ys = gaussian_filter1d(np.interp(su, s, p.y), sigma, mode="nearest")
+    zs = gaussian_filter1d(np.interp(su, s, p.z), sigma, mode="nearest")
+    angle = np.interp(s, su, np.arctan2(np.gradient(zs, su), np.gradient(ys, su)))
+    return np.cos(angle), np.sin(angle)
 
 
 def _worn(p: Profile, y: ArrayLike, depth: ArrayLike, material_side: float) -> Profile:
