@@ -60,7 +60,7 @@ def _case():
 
 
 def test_robust_step_on_the_tread_is_set_by_the_smoothed_depth():
-    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0)
+    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9)
     depth = _tread_depth()
     c = step_choice(run, 280.0, Y, depth, initial_profiles(_case()))
     assert c.limited_by == "depth"
@@ -69,16 +69,24 @@ def test_robust_step_on_the_tread_is_set_by_the_smoothed_depth():
 
 def test_robust_step_grows_at_most_by_step_growth_shrinks_freely_and_stays_in_bounds():
     profiles = initial_profiles(_case())
-    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_growth=2.0)
+    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_growth=2.0, step_first=1e9)
     free = step_choice(run, 280.0, Y, _tread_depth(), profiles).scale * 280.0
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free / 10)
     assert c.limited_by == "growth" and c.scale * 280.0 == pytest.approx(free / 5)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 10)
     assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)  # no floor
-    c = step_choice(_run(step_max=free / 3), 280.0, Y, _tread_depth(), profiles)
+    c = step_choice(_run(step_max=free / 3, step_first=1e9), 280.0, Y, _tread_depth(),
+                    profiles)
     assert c.limited_by == "step_max" and c.scale * 280.0 == pytest.approx(free / 3)
     c = step_choice(_run(step_min=free * 3), 280.0, Y, _tread_depth(), profiles)
     assert c.limited_by == "step_min" and c.scale * 280.0 == pytest.approx(free * 3)
+    # the first step (no previous one) is at most step_first; later ones are not held to it
+    c = step_choice(_run(step_first=free / 4, step_min=1.0), 280.0, Y, _tread_depth(),
+                    profiles)
+    assert c.limited_by == "step_first" and c.scale * 280.0 == pytest.approx(free / 4)
+    c = step_choice(_run(step_first=free / 4, step_min=1.0), 280.0, Y, _tread_depth(),
+                    profiles, previous=free)
+    assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, remaining=free / 7)
     assert c.limited_by == "until" and c.scale * 280.0 == pytest.approx(free / 7)
 
@@ -87,7 +95,7 @@ def test_robust_step_on_the_flange_face_holds_the_change_of_sd():
     # wear on the flange face around the Sd point (y = 70 - 32.5 = 37.5 mm) of a new S1002
     profiles = initial_profiles(_case())
     depth = _tread_depth(peak=1e-6, centre=0.0375, width=0.006)
-    run = _run(max_depth=1e-3, max_change=2e-5, step_max=1e9, step_min=1.0)
+    run = _run(max_depth=1e-3, max_change=2e-5, step_max=1e9, step_min=1.0, step_first=1e9)
     c = step_choice(run, 280.0, Y, depth, profiles)
     assert c.limited_by in ("Sd", "qR")  # wear at the Sd point moves both
     before = flange_metrics(profiles["outer"])

@@ -21,8 +21,10 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   factor, scaled linearly (Archard) and corrected once from a second trial. The step
   distance then grows by at most ``run.step_growth`` over the previous step's (a
   shorter step is always taken: holding a step long when the wear rate jumps would
-  remove several times ``max_depth``), and stays within ``run.step_min`` and
-  ``run.step_max``. A step that ends the run (``run.until.distance``) is shortened to
+  remove several times ``max_depth``), the first step is at most ``run.step_first``
+  (new profiles run in: their wear rate falls several-fold in the first 100 km, and a
+  long first step carries the new profile's rate too far), and all stay within
+  ``run.step_min`` and ``run.step_max``. A step that ends the run (``run.until.distance``) is shortened to
   end there.
 """
 
@@ -43,7 +45,7 @@ class StepChoice:
 
     scale: float
     limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
-    #                   step_min, step_max, until
+    #                   step_first, step_min, step_max, until
 
 
 def window_mean(y: np.ndarray, depth: np.ndarray, width: float) -> np.ndarray:
@@ -102,6 +104,8 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
     distance = f * simulated
     if previous is not None and distance > run.step_growth * previous:
         distance, why = run.step_growth * previous, "growth"
+    elif previous is None and distance > run.step_first:
+        distance, why = run.step_first, "step_first"
     if distance > run.step_max:
         distance, why = run.step_max, "step_max"
     elif distance < run.step_min:
