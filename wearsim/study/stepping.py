@@ -24,8 +24,8 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   remove several times ``max_depth``), the first step is at most ``run.step_first``
   (new profiles run in: their wear rate falls several-fold in the first 100 km, and a
   long first step carries the new profile's rate too far), and all stay within
-  ``run.step_min`` and ``run.step_max``. A step that ends the run (``run.until.distance``) is shortened to
-  end there.
+  ``run.step_min`` and ``run.step_max``. A step that ends the run
+  (``run.until.distance``) is shortened to end there.
 """
 
 from __future__ import annotations
