@@ -89,6 +89,8 @@ BAD = [
      ["geometry", "c.yaml"], "rail_inclination"),
     ("case-output-step", {"c.yaml": GOOD + "simulation: {output_step: 0.0007}\n"},
      ["run", "c.yaml", "--quiet"], "output_step"),
+    ("case-band-not-built", {"c.yaml": GOOD + "wear: {band: 0.03}\n"},
+     ["run", "c.yaml", "--quiet"], "wear.band"),
     ("case-kp-usfd", {"c.yaml": GOOD + "contact: {normal: kp}\nwear: {law: usfd}\n"},
      ["run", "c.yaml", "--quiet"], "wear.law"),
     ("case-kp-rail-wear", {"c.yaml": GOOD + "contact: {normal: kp}\nwear: {rail: true}\n"},

@@ -204,7 +204,9 @@ class WearSpec:
     ring_area_from_radius: bool = _f(False, "Persson: ring area 2 pi r(y) dx instead of 2 pi r0 dx")
     conserve_volume: bool = _f(False, "Persson: volume-conserving Stat2 binning")
     spread_over_patch: bool = _f(False, "Persson: spread the wear over the patch width")
-    band: float = _f(0.04475, "half width of the studied band of the wheel", "m", gt=0.0)
+    band: float = _f(0.04475, "half width of the studied band of the wheel (recorded; the "
+                     "pipelines do not restrict the wear to it yet, so only this value is "
+                     "accepted)", "m", gt=0.0)
     usfd_k_mild: float = _f(5.3, "USFD wheel: mild band K = k_mild Tγ/A (Lewis & Dwyer-Joyce "
                             "2004, R8T on UIC60 900A)", "ug/(m mm^2) per N/mm^2", ge=0.0)
     usfd_x_mild: float = _f(10.4, "USFD wheel: upper limit of the mild band", "N/mm^2", gt=0.0)
@@ -802,6 +804,10 @@ def _check_consistency(case: Case, where: _Where) -> None:
         if len(case.track) > 1 and t.network_length is None:
             where.fail(f"{prefix}.network_length", "missing",
                        "the network length of each section when several are given")
+    band = next(f for f in dataclasses.fields(type(case.wear)) if f.name == "band").default
+    if case.wear.band != band:
+        where.fail("wear.band", f"got {case.wear.band:g} m: the studied band is recorded, but "
+                   "no pipeline restricts the wear to it yet", f"{band:g} m (or leave it out)")
     if case.contact.normal == "kp" and case.wear.law != "archard":
         where.fail("wear.law", "the wear on Kik-Piotrowski patches takes Archard's law only so "
                    "far", "archard with contact.normal = kp")
