@@ -44,22 +44,29 @@ def _simulation(name: str, overrides=()):
     return case, simulate(model, duration, s.time_step, s.output_step)
 
 
+def _hand_volumes(case, sim, name: str) -> dict[str, float]:
+    """k(p, v) N v / H summed over the simulated normal force of wheels 111l and 112l,
+    v = (l/100) V for the case slide_<l> (the patch pressure stays far below 0.8 H)."""
+    v = float(name.split("_")[1]) / 100.0 * case.speed
+    law = wear_map(case)
+    k = float(wear_coefficient(1e8, v, law))
+    dt = float(sim.time[1] - sim.time[0])
+    hand = {}
+    for wheel in ("111l", "112l"):
+        i, side = sim.wheel(wheel)
+        N = np.nansum(np.clip(sim.points[:, i, side, :, 0], 0.0, None), axis=1)
+        hand[wheel] = k * v / law.hardness * float(np.sum(N)) * dt
+    return hand
+
+
 @pytest.mark.parametrize("name", ["slide_10", "slide_25"])
 def test_full_sliding_volume_matches_the_hand_calculation(name):
     """Wheel 111l (10 or 25 % overspeed) and 112l (underspeed): worn volume within 1 % of
     k(p, v) N v / H integrated over the simulated normal force, v = (l/100) V, for both
     pipelines (the original codes: 5.8-12.5 %)."""
     case, sim = _simulation(name)
-    slip = float(name.split("_")[1]) / 100.0
-    v = slip * case.speed
-    law = wear_map(case)
-    k = float(wear_coefficient(1e8, v, law))  # the patch pressure stays far below 0.8 H
-    dt = float(sim.time[1] - sim.time[0])
     profiles = wheel_profiles(initial_profiles(case))
-    for wheel in ("111l", "112l"):
-        i, side = sim.wheel(wheel)
-        N = np.nansum(np.clip(sim.points[:, i, side, :, 0], 0.0, None), axis=1)
-        hand = k * v / law.hardness * float(np.sum(N)) * dt
+    for wheel, hand in _hand_volumes(case, sim, name).items():
         for model in ("jendel", "persson"):
             volume = wear_of(case, sim, profiles, model).volume[wheel]
             assert volume == pytest.approx(hand, rel=0.01), (model, wheel, volume / hand - 1)
@@ -76,15 +83,8 @@ def test_full_sliding_on_kik_piotrowski_patches_matches_the_hand_calculation(nam
     model, _, duration = model_from_case(case, tables=table, kp=kp)
     s = case.simulation
     sim = simulate(model, duration, s.time_step, s.output_step)
-    v = float(name.split("_")[1]) / 100.0 * case.speed
-    law = wear_map(case)
-    k = float(wear_coefficient(1e8, v, law))
-    dt = float(sim.time[1] - sim.time[0])
     profiles = wheel_profiles(initial_profiles(case))
-    for wheel in ("111l", "112l"):
-        i, side = sim.wheel(wheel)
-        N = np.nansum(np.clip(sim.points[:, i, side, :, 0], 0.0, None), axis=1)
-        hand = k * v / law.hardness * float(np.sum(N)) * dt
+    for wheel, hand in _hand_volumes(case, sim, name).items():
         for pipeline in ("jendel", "persson"):
             wear = wear_of(case, sim, profiles, pipeline, kp=kp)
             assert wear.pressure == "kp"
@@ -93,8 +93,8 @@ def test_full_sliding_on_kik_piotrowski_patches_matches_the_hand_calculation(nam
 
 def test_run_with_kik_piotrowski_contact_writes_its_steps(tmp_path):
     """``wearsim run`` with ``contact.normal: kp`` on R500 (two 280 m steps): the file has
-    both steps, the wear was computed on the patches (pressure "kp") and the outer
-    wheels wear more than on tangent track would (their flange contact)."""
+    both steps, the wear was computed on the patches (pressure "kp"), and the outer wheels
+    wore tens of mm³ each in the second step (measured 26 mm³)."""
     case = load_case(CASES / "r500.yaml", ["contact.normal=kp", "run.steps=2"])
     path = tmp_path / "kp.h5"
     run_case(case, path)
@@ -103,7 +103,7 @@ def test_run_with_kik_piotrowski_contact_writes_its_steps(tmp_path):
         step = f["steps/0002/wear"]
         assert step.attrs["pressure"] == "kp"
         outer = float(step.attrs["volume_outer"])
-    assert outer > 1e-9  # m³ per wheel: tens of mm³ in 280 m of R500
+    assert outer > 1e-8  # m³ per wheel
 
 
 @pytest.fixture(scope="module")
