@@ -26,6 +26,9 @@ from wearsim.contact.kp_tables import KP_PATCH_FIELDS, KPTable
 from wearsim.errors import InputError
 
 N_REF = 1.0e5  # N: reference load of the tabulated Hertz solution (a, b ~ N^1/3)
+# m: width over which the slopes of the rigid lift and roll are smoothed, about the elastic
+# normal approach of a loaded wheel (docs/methods.md §4, "Vertical and roll inertia")
+SLOPE_SMOOTHING = 1.0e-4
 
 
 # -- table fields (per side, slot, node) -------------------------------------------------
@@ -44,6 +47,7 @@ class PackedTable(NamedTuple):
     source: np.ndarray   # (4, 2, P, K) int64: nearest node holding the slot (-1: none in reach)
     lift: np.ndarray     # (4, K)
     roll: np.ndarray     # (4, K)
+    slope: np.ndarray    # (4, 2, K): d lift / d Δy, d roll / d Δy [1, rad/m], smoothed
     flange_angle: np.ndarray  # (4, 2): steepest contact angle of each wheel (Nadal), rad
 
 
@@ -177,6 +181,7 @@ def pack_tables(tables: ContactTable | Sequence[ContactTable], youngs_modulus: f
     return PackedTable(dy0=first.dy0, ddy=first.ddy, fields=fields, active=active,
                        source=source, lift=np.stack([q.lift for q in packs]),
                        roll=np.stack([q.roll for q in packs]),
+                       slope=np.stack([q.slope for q in packs]),
                        flange_angle=np.stack([q.flange_angle for q in packs]))
 
 
@@ -240,8 +245,35 @@ def pack_table(table: ContactTable, youngs_modulus: float, poisson_ratio: float,
                        source=np.ascontiguousarray(src),
                        lift=np.ascontiguousarray(table.lift, dtype=float),
                        roll=np.ascontiguousarray(table.roll, dtype=float),
+                       slope=kinematic_slopes(table.lift, table.roll, float(step[0])),
                        flange_angle=np.array([float(np.max(table.contact_angle[sd][act[sd]]))
                                               for sd in (0, 1)]))
+
+
+def kinematic_slopes(lift: np.ndarray, roll: np.ndarray, ddy: float,
+                     width: float = SLOPE_SMOOTHING) -> np.ndarray:
+    """Slopes d lift / d Δy and d roll / d Δy (2, K) of the rigid pose at the nodes,
+    smoothed by a Gaussian of standard deviation ``width`` (m).
+
+    The rigid lift has kinks where a contact point jumps (tread to flange) and steps where
+    the rigid solution folds (a worn flange steeper than atan(2 b0 / r)); the loaded
+    wheel's elastic approach, about 0.1 mm, spreads both over about that width. Smoothed
+    slopes keep the wheelset's effective lateral mass m + m z'^2 + I phi'^2 and the
+    velocities z' dy/dt, phi' dy/dt that the suspension sees finite (docs/methods.md §4).
+    The smoothing conserves the total rise: the slopes still integrate to the lift's
+    change over the table, away from its ends.
+
+    Parameters
+    ----------
+    lift, roll : (K,) rigid lift [m] and roll [rad] on a uniform grid of step ``ddy`` [m].
+    """
+    from scipy.ndimage import gaussian_filter1d
+
+    out = np.empty((2, np.size(lift)))
+    for j, q in enumerate((lift, roll)):
+        d = np.gradient(np.asarray(q, float), ddy)
+        out[j] = gaussian_filter1d(d, width / ddy, mode="nearest") if width > 0 else d
+    return np.ascontiguousarray(out)
 
 
 def cone_table(conicity: float, r0: float = 0.46, b0: float = 0.75, dy_max: float = 0.015,
