@@ -1,11 +1,16 @@
-"""Start-up of the command line: `wearsim --version`, the imports of `wearsim run`, and the
-first run of a new installation (no compiled kernels yet).
+"""Start-up of the command line: `wearsim --version`, the imports of `wearsim run`, the first
+run after `pip install .` in a fresh environment, and a first run without compiled kernels.
 
-    python benchmarks/startup.py            # all three
-    python benchmarks/startup.py --quick    # without the first run (about a minute)
+    python benchmarks/startup.py            # all four (a few minutes: it installs wearsim)
+    python benchmarks/startup.py --quick    # only --version and the imports
 
-The first run is `wearsim run cases/r500.yaml` (one 280 m wear step) with numba's cache in
-an empty folder (``NUMBA_CACHE_DIR``), as after ``pip install .`` in a fresh environment.
+The installed first run: a new virtual environment, ``pip install`` of this folder (which
+compiles the kernels of a default run into the package, ``setup.py``), then `wearsim run
+cases/r500.yaml` twice; it prints the install's wall time and each run's wall and CPU time.
+
+The run without compiled kernels is `wearsim run cases/r500.yaml` (one 280 m wear step) with
+numba's cache in an empty folder (``NUMBA_CACHE_DIR``): what an installation whose build
+could not compile them (an editable install, another numba) pays once.
 Besides its wall time it prints the CPU time of the run's own process before and after
 it waited for the kernels compiled in the background, and that of the compiling process:
 on a machine shared with other work the wall time is inflated, while
@@ -95,6 +100,29 @@ def first_run(folder: Path, env: dict[str, str]) -> dict:
     return json.loads(line[5:])
 
 
+def installed_first_run(folder: Path) -> dict[str, float]:
+    """Install this folder into a new virtual environment and time two runs of the case."""
+    import resource
+
+    venv = folder / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    start = time.perf_counter()
+    subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", str(ROOT)],
+                   check=True, capture_output=True)
+    out = {"install": time.perf_counter() - start}
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "NUMBA_CACHE_DIR")}
+    for name in ("first", "second"):
+        cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start = time.perf_counter()
+        subprocess.run([str(venv / "bin" / "wearsim"), "run", str(CASE), "-o",
+                        str(folder / "r500.h5"), "--force", "--quiet"], env=env, check=True,
+                       capture_output=True, cwd=folder)
+        cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        out[name] = time.perf_counter() - start
+        out[name + "_cpu"] = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
+    return out
+
+
 def main() -> None:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     version = best_wall([sys.executable, "-m", "wearsim.cli", "--version"])
@@ -104,6 +132,12 @@ def main() -> None:
     print(f"imports of wearsim run: {imports:.2f} s")
     if "--quick" in sys.argv:
         return
+    with tempfile.TemporaryDirectory() as folder:
+        inst = installed_first_run(Path(folder))
+    print(f"pip install . into a new environment: {inst['install']:.1f} s (compiles the kernels)")
+    print(f"first run after it: wall {inst['first']:.1f} s, CPU {inst['first_cpu']:.1f} s "
+          f"(aim: at most 15 s before the first step starts); second run: wall "
+          f"{inst['second']:.1f} s, CPU {inst['second_cpu']:.1f} s")
     with tempfile.TemporaryDirectory() as folder:
         cold = first_run(Path(folder), {**env, "NUMBA_CACHE_DIR": str(Path(folder) / "nb")})
         warm = first_run(Path(folder), {**env, "NUMBA_CACHE_DIR": str(Path(folder) / "nb")})
