@@ -67,14 +67,18 @@ def test_robust_step_on_the_tread_is_set_by_the_smoothed_depth():
     assert c.scale * smoothed_group_depth(Y, depth, run.depth_window) == pytest.approx(1e-4)
 
 
-def test_robust_step_grows_at_most_by_step_growth_shrinks_freely_and_stays_in_bounds():
+def test_robust_step_stays_within_step_growth_of_the_previous_and_in_bounds():
     profiles = initial_profiles(_case())
-    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_growth=2.0, step_first=1e9)
+    # tread wear lowers the Sd datum: a loose max_change leaves the depth and the bounds
+    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_growth=2.0, step_first=1e9,
+               max_change=1e-2)
     free = step_choice(run, 280.0, Y, _tread_depth(), profiles).scale * 280.0
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free / 10)
     assert c.limited_by == "growth" and c.scale * 280.0 == pytest.approx(free / 5)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 10)
-    assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)  # no floor
+    assert c.limited_by == "shrink" and c.scale * 280.0 == pytest.approx(free * 5)
+    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 1.5)
+    assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
     c = step_choice(_run(step_max=free / 3, step_first=1e9), 280.0, Y, _tread_depth(),
                     profiles)
     assert c.limited_by == "step_max" and c.scale * 280.0 == pytest.approx(free / 3)
@@ -103,6 +107,9 @@ def test_robust_step_on_the_flange_face_holds_the_change_of_sd():
     changes = {"Sd": abs(after.sd - before.sd), "qR": abs(after.qr - before.qr)}
     assert changes[c.limited_by] == pytest.approx(2e-5, rel=0.05)  # linear in depth (Archard)
     assert max(changes.values()) <= 2e-5 * 1.05
+    # after a much longer step: not held to previous / step_growth, Sd and qR bind
+    held = step_choice(run, 280.0, Y, depth, profiles, previous=10 * c.scale * 280.0)
+    assert held.limited_by in ("Sd", "qR") and held.scale == pytest.approx(c.scale, rel=0.05)
 
 
 def test_a_step_that_wears_the_flange_out_of_shape_is_a_physics_failure():

@@ -19,9 +19,10 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
 
   the Sd and qR changes are those of the trial profile worn with the depth-limited
   factor, scaled linearly (Archard) and corrected once from a second trial. The step
-  distance then grows by at most ``run.step_growth`` over the previous step's (a
-  shorter step is always taken: holding a step long when the wear rate jumps would
-  remove several times ``max_depth``), the first step is at most ``run.step_first``
+  distance then stays within ``run.step_growth`` times the previous step's, up and down
+  (a step shortened by the depth is held to previous / step_growth; one shortened by
+  the Sd or qR change is not: those bound the reprofiling measures themselves), the
+  first step is at most ``run.step_first``
   (new profiles run in: their wear rate falls several-fold in the first 100 km, and a
   long first step carries the new profile's rate too far), and all stay within
   ``run.step_min`` and ``run.step_max``. A step that ends the run
@@ -45,7 +46,7 @@ class StepChoice:
 
     scale: float
     limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
-    #                   step_first, step_min, step_max, until
+    #                   shrink, step_first, step_min, step_max, until
 
 
 def window_mean(y: np.ndarray, depth: np.ndarray, width: float) -> np.ndarray:
@@ -104,6 +105,13 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
     distance = f * simulated
     if previous is not None and distance > run.step_growth * previous:
         distance, why = run.step_growth * previous, "growth"
+    elif previous is not None and why == "depth" and distance < previous / run.step_growth:
+        # the depth rate jumped (e.g. flange cells crossing Jendel's k1 pressure): shorten by
+        # at most step_growth, still within the Sd and qR changes
+        held = previous / run.step_growth
+        f_metric, which = _metric_factor(profiles, y, depth, held / simulated, run.max_change)
+        distance, why = (held, "shrink") if f_metric * simulated >= held else (
+            f_metric * simulated, which)
     elif previous is None and distance > run.step_first:
         distance, why = run.step_first, "step_first"
     if distance > run.step_max:
