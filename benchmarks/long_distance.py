@@ -57,7 +57,9 @@ def main() -> None:
     from wearsim.results.runfile import read_run_end
     from wearsim.study.runner import run_case
 
-    case = load_case(CASE, args.overrides)
+    # one core: the sections one after another in this process (the numbers are the same
+    # with run.workers > 1, the wall time is not)
+    case = load_case(CASE, ["run.workers=1", *args.overrides])
     path = Path(args.output)
 
     def report(step, seconds: float) -> None:
