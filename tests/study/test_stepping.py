@@ -123,3 +123,20 @@ def test_a_step_that_wears_the_flange_out_of_shape_is_a_physics_failure():
     flat = Profile(kind="wheel", y=profile.y, z=np.minimum(profile.z, z0))
     with pytest.raises(PhysicsError, match="wear step 7: the worn profile has no measurable"):
         _worn_metrics(7, {"outer": flat, "inner": profile})
+
+
+def test_robust_step_halves_a_distance_whose_wear_would_fold_the_profile():
+    """A narrow, deep band of wear on the flange face (0.2 mm wide, where the smoothed depth
+    sees a tenth of it): at the depth's distance it cuts a notch steeper than vertical, so
+    the step is halved until the worn profiles are single-valued (``fold``)."""
+    profiles = initial_profiles(_case())
+    band = np.where(abs(Y - 0.0375) <= 1e-4, 1e-6, 0.0)
+    depth = {"outer": band, "inner": 0.0 * band}
+    run = _run(max_depth=1e-4, max_change=1.0, step_max=1e9, step_min=1.0, step_first=1e9,
+               depth_window=0.002)
+    free = run.max_depth / smoothed_group_depth(Y, depth, run.depth_window)
+    with pytest.raises(ValueError):  # the depth's own distance folds the flange face
+        worn_profile(profiles["outer"], Y, free * depth["outer"])
+    c = step_choice(run, 280.0, Y, depth, profiles)
+    assert c.limited_by == "fold" and c.scale < free
+    worn_profile(profiles["outer"], Y, c.scale * depth["outer"])  # single-valued

@@ -35,7 +35,7 @@ from wearsim.conventions import (
     wheelset_of,
 )
 from wearsim.dynamics.model import SimulationResult, simulate
-from wearsim.errors import PhysicsError
+from wearsim.errors import InputError, PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
 from wearsim.study.stepping import step_choice
@@ -278,8 +278,9 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     regions = {w: v * scale for w, v in regions.items()}
     try:
         after = {g: worn_profile(profiles[g], y, depth[g]) for g in GROUPS}
-    except ValueError as exc:  # the depth folds a profile: the step removes too much
-        raise PhysicsError(f"wear step {index}: {exc}") from None
+    except (ValueError, InputError) as exc:  # the depth folds a profile: too much removed
+        raise PhysicsError(f"wear step {index}: the worn profile folds ({exc}); the step's "
+                           "wear cuts a notch steeper than vertical into it") from None
     rail_steps = _rail_steps(case, index, sections, rails, scale, mass)
     rails_after = None if rail_steps is None else {r.section: r.after for r in rail_steps}
     tables_after = section_tables(case, after, pool, rails_after)
@@ -309,8 +310,6 @@ def _rail_steps(case: Case, index: int, sections: tuple[SectionRun, ...], rails:
 
 def _worn_metrics(index: int, after: dict[str, Profile]) -> dict[str, FlangeMetrics]:
     """Sh, Sd, qR of the worn group profiles; a profile without a flange is a physics failure."""
-    from wearsim.errors import InputError
-
     try:
         return {g: flange_metrics(after[g]) for g in GROUPS}
     except InputError as exc:  # the step wore the flange out of shape: it was too long
@@ -452,7 +451,6 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
     from pathlib import Path
 
     from wearsim.case.translate import check_inputs, input_files
-    from wearsim.errors import InputError
     from wearsim.results.files import check_output, remove_stale_parts
     from wearsim.results.runfile import append_step, create_run_file, read_run_state
 

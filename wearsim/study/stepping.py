@@ -25,7 +25,9 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   first step is at most ``run.step_first``
   (new profiles run in: their wear rate falls several-fold in the first 100 km, and a
   long first step carries the new profile's rate too far), and all stay within
-  ``run.step_min`` and ``run.step_max``. A step that ends the run
+  ``run.step_min`` and ``run.step_max``; a distance whose wear would fold a profile (a
+  notch steeper than vertical) is halved until it does not, down to ``run.step_min``
+  (``fold``). A step that ends the run
   (``run.until.distance``) is shortened to end there.
 """
 
@@ -118,7 +120,20 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         distance, why = run.step_max, "step_max"
     elif distance < run.step_min:
         distance, why = run.step_min, "step_min"
+    while _folds(profiles, y, depth, distance / simulated) and distance > run.step_min:
+        distance, why = max(0.5 * distance, run.step_min), "fold"
     return StepChoice(distance / simulated, why)
+
+
+def _folds(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str, np.ndarray],
+           scale: float) -> bool:
+    """Whether ``scale x depth`` wears a group profile out of shape (not single-valued)."""
+    try:
+        for g in GROUPS:
+            worn_profile(profiles[g], y, scale * depth[g])
+    except (ValueError, InputError):
+        return True
+    return False
 
 
 def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
