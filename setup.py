@@ -30,7 +30,10 @@ class BuildPyWithKernels(build_py):
             return
         if not case.exists():
             return
-        env = dict(os.environ, PYTHONPATH=str(Path(self.build_lib).resolve()))
+        # the built package first, then this build's own import path: pip's isolated build
+        # environment may be on sys.path only (older pip runs the target's interpreter)
+        path = [str(Path(self.build_lib).resolve()), *(p for p in sys.path if p)]
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(path))
         env.pop("NUMBA_CACHE_DIR", None)  # the cache must sit beside the built sources
         env.pop("NUMBA_DISABLE_JIT", None)
         try:
