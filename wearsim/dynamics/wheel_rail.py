@@ -66,15 +66,15 @@ HISTORY_FIELDS = ("N", "Fx", "Fy", "Mz", "creep_x", "creep_y", "spin", "y_wheel"
 
 
 # -- wheelset kinematics fields ------------------------------------------------------------
-(K_FRAC, K_DLIFT, K_DROLL, K_YREL, K_YDREL, K_ZIRR, K_D2LIFT, K_D2ROLL, K_NF) = range(9)
+(K_FRAC, K_DLIFT, K_DROLL, K_YREL, K_YDREL, K_ZIRR, K_NF) = range(7)
 
 
 class WheelsetKinematics(NamedTuple):
     """Each wheelset's place in its contact table: ``node`` (4,) int64 the table node k
     below the displacement; ``f`` (K_NF, 4) the fraction of the way to node k + 1,
     d lift / d y, d roll / d y (the table's smoothed slopes), the lateral displacement
-    relative to the rails (m), its rate (m/s), the vertical irregularity under the
-    wheelset (m), d2 lift / d y2 and d2 roll / d y2 (1/m, rad/m^2)."""
+    relative to the rails (m), its rate (m/s) and the vertical irregularity under the
+    wheelset (m)."""
 
     node: np.ndarray
     f: np.ndarray
@@ -143,12 +143,10 @@ def wheelsets_on_table(x, s_w, V, irr, table, kin, qb, vb, info):
         kf[K_FRAC, i] = u - k
         lift = tlift[i, k] + kf[K_FRAC, i] * (tlift[i, k + 1] - tlift[i, k])
         roll = troll[i, k] + kf[K_FRAC, i] * (troll[i, k + 1] - troll[i, k])
-        # smoothed slopes, linear between nodes; their change per cell is the curvature
+        # the smoothed slopes (docs/methods.md §4), linear between nodes
         sl = table.slope
         kf[K_DLIFT, i] = sl[i, 0, k] + kf[K_FRAC, i] * (sl[i, 0, k + 1] - sl[i, 0, k])
         kf[K_DROLL, i] = sl[i, 1, k] + kf[K_FRAC, i] * (sl[i, 1, k + 1] - sl[i, 1, k])
-        kf[K_D2LIFT, i] = (sl[i, 0, k + 1] - sl[i, 0, k]) / ddy
-        kf[K_D2ROLL, i] = (sl[i, 1, k + 1] - sl[i, 1, k]) / ddy
         qb[i, 0] = x[base]
         qb[i, 1] = lift + zv
         qb[i, 2] = roll
