@@ -1,23 +1,25 @@
-"""Wall time of wear prediction: one wear step per pipeline, two sections in parallel, and the
-28 km R500 prediction.
+"""Wall time of wear prediction: one wear step per pipeline, the sections of a step in
+parallel, and the 28 km R500 prediction.
 
     python benchmarks/wear.py                 # everything
-    python benchmarks/wear.py --quick         # one step per pipeline and the two sections
+    python benchmarks/wear.py --quick         # one step per pipeline and the parallel steps
     python benchmarks/wear.py --history all   # the prediction with every step's histories
     python benchmarks/wear.py --table         # the steps, then creep forces direct / table
 
 One wear step = contact tables of the wheel groups, the 280 m R500 simulation (6.72 s of
 simulated time), the pipeline's wear calculation, the profile update and the equivalent
-conicity of the worn wheels. The two-section step is ``cases/two_sections.yaml`` (R500 and
-R1000, 280 m each) with its sections one after the other and in two processes; the numbers
-must be bit-identical. The 28 km prediction is 100 R500 steps (Jendel, m = n = 50) written
+conicity of the worn wheels. The parallel steps are one step of ``cases/two_sections.yaml``
+(R500 and R1000, 280 m each) and one of ``cases/network.yaml`` (seven sections, tangent to
+R300), each with its sections one after the other and in two processes; the numbers must
+be bit-identical. The 28 km prediction is 100 R500 steps (Jendel, m = n = 50) written
 step by step to an HDF5 file, as ``wearsim run`` does, by default with ``run.keep_history:
 last`` (``--history all`` keeps every step's histories, as before that option existed).
 
 Each timing prints the wall time and the CPU time of this process: on a machine shared with
 other work the CPU time is the steadier figure (the wall time includes waiting for a core).
 Aims: one step at most 0.3 s on one core; the prediction at most 30 s (at least 1 km of
-track with wear per CPU-second); the two sections at least 1.7 times faster on two cores.
+track with wear per CPU-second); a step's sections at least 1.7 times faster on two
+cores.
 """
 
 from __future__ import annotations
@@ -66,12 +68,13 @@ class _TimingPool:
     """Wraps the section pool: notes the CPU time each worker spent on each job.
 
     Jobs come in phases (the sections, then the tables of the worn profiles), each
-    submitted together and then collected; ``critical()`` is the sum over the phases
-    of their longest job.
+    submitted together and then collected; ``critical()`` is the sum over the phases of
+    the time ``workers`` idle cores take for the phase's jobs, handed out in the order of
+    submission to the core that is free first (as the pool does).
     """
 
-    def __init__(self, pool):
-        self.pool, self.phases, self.collecting = pool, [], True
+    def __init__(self, pool, workers: int = 2):
+        self.pool, self.workers, self.phases, self.collecting = pool, workers, [], True
 
     def submit(self, function, *args):
         if self.collecting:
@@ -79,28 +82,37 @@ class _TimingPool:
             self.collecting = False
         future = self.pool.submit(_timed_call, function, *args)
         outer, phase = self, self.phases[-1]
+        slot = len(phase)
+        phase.append(0.0)
 
         class Result:
             def result(self):
                 value, cpu = future.result()
                 outer.collecting = True
-                phase.append(cpu)
+                phase[slot] = cpu
                 return value
 
         return Result()
 
     def critical(self) -> float:
-        return sum(max(p) for p in self.phases)
+        total = 0.0
+        for phase in self.phases:
+            free = [0.0] * self.workers
+            for cpu in phase:
+                core = free.index(min(free))
+                free[core] += cpu
+            total += max(free)
+        return total
 
 
-def two_sections() -> tuple[float, float, float, float, bool]:
-    """One step of two sections one after the other and in two processes.
+def sections_step(case_file: str) -> tuple[float, float, float, float, bool]:
+    """One step of a case's sections one after the other and in two processes.
 
     Returns the best wall times (serial, parallel), the best CPU times of the serial step
     and of the parallel step's critical path (this process's CPU time plus, for each
     phase of jobs, the longest worker's), and whether the numbers are bit-identical.
     """
-    case = load_case(CASES / "two_sections.yaml", ["run.workers=2"])
+    case = load_case(CASES / case_file, ["run.workers=2"])
     profiles = initial_profiles(case)
     serial = wear_step(case, 1, profiles)
     best = {"serial": float("inf"), "parallel": float("inf"), "serial_cpu": float("inf"),
@@ -145,11 +157,13 @@ def main() -> None:
             print(f"  one wear step, jendel, creep forces {creep_forces:6s}: wall {wall:6.3f} s, "
                   f"CPU {cpu:6.3f} s")
         return
-    serial, parallel, serial_cpu, path_cpu, same = two_sections()
-    print(f"  two sections (R500 + R1000), one step: wall one process {serial:.3f} s, two "
-          f"{parallel:.3f} s, speed-up {serial / parallel:.2f} (aim 1.7); CPU one process "
-          f"{serial_cpu:.3f} s, critical path with two {path_cpu:.3f} s, speed-up on idle "
-          f"cores {serial_cpu / path_cpu:.2f}; {'bit-identical' if same else 'NUMBERS DIFFER'}")
+    for case_file, label in (("two_sections.yaml", "two sections (R500 + R1000)"),
+                             ("network.yaml", "network (7 sections)")):
+        serial, parallel, serial_cpu, path_cpu, same = sections_step(case_file)
+        print(f"  {label}, one step: wall one process {serial:.3f} s, two {parallel:.3f} s, "
+              f"speed-up {serial / parallel:.2f} (aim 1.7); CPU one process {serial_cpu:.3f} s, "
+              f"critical path with two {path_cpu:.3f} s, speed-up on idle cores "
+              f"{serial_cpu / path_cpu:.2f}; {'bit-identical' if same else 'NUMBERS DIFFER'}")
     if "--quick" in sys.argv:
         return
     history = sys.argv[sys.argv.index("--history") + 1] if "--history" in sys.argv else "last"

@@ -330,3 +330,35 @@ def test_sections_in_parallel_give_the_serial_numbers():
     # the sections differ (R500 and R1000), so the check above compares two distinct runs
     assert not np.allclose(serial.sections[0].wear.volume["111l"],
                            serial.sections[1].wear.volume["111l"])
+
+
+def test_network_sections_go_to_the_pool_longest_first():
+    """The sections of a step are handed to the pool longest simulation first (so that two
+    cores end together: 1.8 times the serial speed on the network, benchmarks/wear.py) and
+    summed in section order. The network's longest simulation is the R300 curve (300 m,
+    transitions included, at 75 km/h: 14.4 s; cases/network.yaml), its shortest the 200 m
+    of tangent track at 140 km/h (5.1 s)."""
+    from concurrent.futures import Future
+
+    from wearsim.study.runner import longest_first, simulate_and_wear
+
+    class RecordingPool:  # runs each job at once, in this process, and notes its section
+        def __init__(self):
+            self.sections = []
+
+        def submit(self, function, *args):
+            if function is simulate_and_wear:
+                self.sections.append(args[2])
+            future = Future()
+            future.set_result(function(*args))
+            return future
+
+    case = load_case(CASES / "network.yaml", ["run.workers=2"])
+    order = longest_first(case)
+    assert sorted(order) == list(range(len(case.track)))
+    assert case.track[order[0]].radius == 300.0 and order[-1] == 0
+    pool = RecordingPool()
+    profiles = initial_profiles(case)
+    step = wear_step(case, 1, profiles, pool=pool)
+    assert pool.sections == order
+    assert [r.section for r in step.sections] == list(range(len(case.track)))

@@ -25,7 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from wearsim.case.schema import Case
-from wearsim.case.translate import material, model_from_case, stat2_axes, wear_law
+from wearsim.case.translate import (
+    material,
+    model_from_case,
+    section_speed,
+    stat2_axes,
+    wear_law,
+)
 from wearsim.contact.geometry import ContactTable, table_conicity
 from wearsim.contact.kp_tables import KPTable
 from wearsim.conventions import (
@@ -212,6 +218,15 @@ def section_pool(case: Case) -> Iterator[Executor | None]:
         yield pool
 
 
+def longest_first(case: Case) -> list[int]:
+    """The track sections in the order of their simulated time, longest first (ties in
+    section order): handed to a pool's processes in this order, the long simulations
+    start first and the short ones fill the gaps (longest-processing-time-first list
+    scheduling, Graham 1969), so the processes finish close together."""
+    durations = [t.length / section_speed(case, k) for k, t in enumerate(case.track)]
+    return sorted(range(len(durations)), key=lambda k: (-durations[k], k))
+
+
 def section_weights(case: Case) -> list[float]:
     """Factor from each section's simulated length to the network length it stands for.
 
@@ -248,10 +263,11 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
             tables = section_tables(case, profiles, pool, rails)
         weights = section_weights(case)
         if pool is not None and len(weights) > 1:
-            # each section in its own process; collected in section order, summed as below
-            jobs = [pool.submit(simulate_and_wear, case, tables[k], k, profiles)
-                    for k in range(len(weights))]
-            done = [job.result() for job in jobs]
+            # each section in its own process, the longest first so that the processes end
+            # together; collected in section order, summed as below (the same numbers)
+            jobs = {k: pool.submit(simulate_and_wear, case, tables[k], k, profiles)
+                    for k in longest_first(case)}
+            done = [jobs[k].result() for k in range(len(weights))]
         else:
             done = [simulate_and_wear(case, tables[k], k, profiles, None if progress is None
                                       else (lambda t, d, k=k: progress(k, t, d)))
