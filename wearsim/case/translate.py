@@ -13,7 +13,7 @@ from pathlib import Path
 from wearsim.case.schema import Case, _is_builtin_profile
 from wearsim.contact.geometry import ContactTable, WheelsetOnTrack, contact_table, displacement_grid
 from wearsim.contact.kp_tables import KPTable, kp_table
-from wearsim.dynamics.model import Model, build_model
+from wearsim.dynamics.model import Model, PackedContact, build_model, pack_contact
 from wearsim.dynamics.track import DesignLine, Irregularities, make_irregularities
 from wearsim.dynamics.vehicle import Vehicle, load_vehicle
 from wearsim.errors import InputError
@@ -200,9 +200,19 @@ def stat2_axes(case: Case) -> Stat2Axes:
                      Ninty=w.Ninty)
 
 
+def packed_contact(case: Case, tables: Sequence[ContactTable],
+                   kp: Sequence[KPTable] | None = None) -> PackedContact:
+    """The contact tables of wheelsets 1..4 and their Kik-Piotrowski patches (``kp``, with
+    ``contact.normal: kp``) packed with the case's material, for :func:`model_from_case`."""
+    c = case.contact
+    return pack_contact(tables, c.youngs_modulus, c.poisson_ratio,
+                        kp if c.normal == "kp" else None)
+
+
 def model_from_case(case: Case, section: int = 0,
                     tables: ContactTable | Sequence[ContactTable] | None = None,
-                    kp: Sequence[KPTable] | None = None) -> tuple[Model, Vehicle, float]:
+                    kp: Sequence[KPTable] | None = None,
+                    packed: PackedContact | None = None) -> tuple[Model, Vehicle, float]:
     """Model, vehicle and duration (s) of one track section of a validated case.
 
     ``tables`` defaults to the case's geometry table for new wheels; the wear loop passes
@@ -210,7 +220,8 @@ def model_from_case(case: Case, section: int = 0,
     centre runs the section's length once at the section's speed, with its friction
     (each null: the case's ``simulation.speed`` and ``contact.friction``). With
     ``contact.normal: kp`` the Kik-Piotrowski tables ``kp`` of the tables (:func:`kp_tables`)
-    are made here for new wheels; worn ``tables`` need theirs.
+    are made here for new wheels; worn ``tables`` need theirs. ``packed``: the tables (and
+    ``kp``) already packed (:func:`packed_contact`), shared by sections with the same tables.
     """
     vehicle = load_case_vehicle(case)
     track = case.track[section]
@@ -245,5 +256,5 @@ def model_from_case(case: Case, section: int = 0,
                         youngs_modulus=c.youngs_modulus, poisson_ratio=c.poisson_ratio,
                         m=c.m, n=c.n, bound=c.bound, method=c.method, irregularities=irr,
                         spin=spin, kp=kp if c.normal == "kp" else None,
-                        creep_forces=c.creep_forces)
+                        creep_forces=c.creep_forces, packed=packed)
     return model, vehicle, track.length / V

@@ -112,6 +112,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -256,6 +257,26 @@ class Model:
         return self.inputs.spin_fixed
 
 
+class PackedContact(NamedTuple):
+    """The contact of wheelsets 1..4 as the kernel reads it (:func:`pack_contact`): the
+    packed geometry tables and Kik-Piotrowski patches (empty: Hertz). Made once, it serves
+    every model on the same tables (the track sections of a wear step that share them)."""
+
+    table: PackedTable
+    kp: PackedKP
+
+
+def pack_contact(table: ContactTable | Sequence[ContactTable], youngs_modulus: float,
+                 poisson_ratio: float, kp: KPTable | Sequence[KPTable] | None = None
+                 ) -> PackedContact:
+    """Pack contact tables (one, or four: wheelsets 1..4) and their Kik-Piotrowski patches
+    (None: Hertz contact) for :func:`build_model`; Young's modulus [Pa] and Poisson's ratio
+    give the Hertz constants and Kalker's coefficients at every table node."""
+    packed = pack_tables(table, youngs_modulus, poisson_ratio)
+    return PackedContact(table=packed, kp=no_kp() if kp is None
+                         else _packed_kp(kp, packed, poisson_ratio))
+
+
 def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
                 line: DesignLine, speed: float, *,
                 friction: float = 0.5, youngs_modulus: float = 210e9,
@@ -265,7 +286,8 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
                 spin: dict[int, float] | None = None, climb_distance: float = 2.0,
                 track_stiffness: float = 0.0, track_damping: float = 1e5,
                 track_mass: float = 200.0, creep_forces: str = "direct",
-                kp: KPTable | Sequence[KPTable] | None = None) -> Model:
+                kp: KPTable | Sequence[KPTable] | None = None,
+                packed: PackedContact | None = None) -> Model:
     """Assemble the kernel inputs.
 
     ``table``: the contact geometry table of all wheelsets, or four tables (wheelsets
@@ -280,7 +302,8 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
     "table" (the same method's normalised totals from
     :func:`wearsim.contact.creep_table.build_creep_table`).
     ``kp``: the Kik-Piotrowski patches of ``table`` (one, or four as the tables), for
-    non-Hertzian normal contact (docs/methods.md §19); None: Hertz.
+    non-Hertzian normal contact (docs/methods.md §19); None: Hertz. ``packed``: ``table``
+    and ``kp`` already packed with this material (:func:`pack_contact`), else packed here.
     """
     if not speed > 0:
         raise InputError(f"got {speed}", field="simulation.speed", expected="> 0")
@@ -302,8 +325,8 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
         raise InputError("need stiffness >= 0, damping >= 0, mass > 0", field="track_stiffness")
     par = vehicle_parameters(vehicle, speed, friction, G, climb_distance,
                              (track_stiffness, track_damping, track_mass))
-    packed = pack_tables(table, youngs_modulus, poisson_ratio)
-    packed_kp = no_kp() if kp is None else _packed_kp(kp, packed, poisson_ratio)
+    if packed is None:
+        packed = pack_contact(table, youngs_modulus, poisson_ratio, kp)
     if not isinstance(table, ContactTable):
         table = tuple(table)[0]
     spin_fixed = np.full(4, np.nan)
@@ -319,14 +342,14 @@ def build_model(vehicle: Vehicle, table: ContactTable | Sequence[ContactTable],
         for s in (0, 1)])
     sec = vehicle.secondary
     nodes, irregularity = design_line(line, irregularities)
-    inputs = Inputs(par=par, line=nodes, irregularity=irregularity, table=packed,
+    inputs = Inputs(par=par, line=nodes, irregularity=irregularity, table=packed.table,
                     bump_deflection=np.asarray(sec.bump_stop_deflection, float),
                     bump_force=np.asarray(sec.bump_stop_force, float), spin_fixed=spin_fixed,
                     m=int(m), n=int(n), method=(
                         METHOD_TABLE if creep_forces == "table" else
                         METHOD_FASTRIP if method == "fastrip" else
                         METHOD_FASTSIM_PARABOLIC if bound == "parabolic" else
-                        METHOD_FASTSIM_ELLIPTIC), kp=packed_kp,
+                        METHOD_FASTSIM_ELLIPTIC), kp=packed.kp,
                     creep_table=(build_creep_table(int(m), int(n), method, bound)
                                  if creep_forces == "table" else empty_creep_table()))
     return Model(inputs=inputs, total_mass=vehicle.total_mass, r_start=r_start)

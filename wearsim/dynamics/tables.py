@@ -99,13 +99,16 @@ def pack_kp(tables: KPTable | Sequence[KPTable], poisson_ratio: float, slots: in
     K, L = tables[0].dy.size, approach.size
     g = np.zeros((4, 2, slots, K, L))
     fields = np.full((4, 2, slots, K, L, KP_NF), np.nan)
+    made: dict[int, np.ndarray] = {}  # a table given for several wheelsets is packed once
     for i, t in enumerate(tables):
         if t.dy.size != K or not np.array_equal(t.approach, approach):
             raise InputError("the wheelsets' Kik-Piotrowski tables differ in grid",
                              field="tables", expected="one Δy and approach grid")
         P = t.normal_force.shape[1]
         g[i, :, :P] = t.normal_force ** (2.0 / 3.0)
-        fields[i, :, :P] = _kp_fields(t, poisson_ratio)
+        if id(t) not in made:
+            made[id(t)] = _kp_fields(t, poisson_ratio)
+        fields[i, :, :P] = made[id(t)]
     wheel = np.stack([t.wheel_force for t in tables])
     return PackedKP(approach=np.ascontiguousarray(approach, float),
                     wheel_g=np.ascontiguousarray(wheel ** (2.0 / 3.0)),

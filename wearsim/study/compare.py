@@ -162,9 +162,9 @@ def compare_pipelines(cases: tuple, folder: str | Path, *, force: bool = False,
         SectionRun,
         initial_profiles,
         run_parameters,
-        section_kp,
         section_weights,
         simulate_section,
+        step_contact,
         wear_of,
         wear_step,
         wheel_profiles,
@@ -186,11 +186,13 @@ def compare_pipelines(cases: tuple, folder: str | Path, *, force: bool = False,
 
             tables = section_tables(first, profiles)
         runs = {first.wear.model: [], second.wear.model: []}
+        contact = step_contact(first, tables, profiles)
         for k, weight in enumerate(section_weights(first)):
-            kp = section_kp(first, tables[k], profiles)
-            sim = simulate_section(first, wheelset_tables(tables[k]), k, kp=kp)
+            sim = simulate_section(first, wheelset_tables(tables[k]), k, kp=contact[k].kp,
+                                   packed=contact[k].packed)
             for case in cases:
-                wear = wear_of(case, sim, wheel_profiles(profiles), section=k, kp=kp)
+                wear = wear_of(case, sim, wheel_profiles(profiles), section=k,
+                               kp=contact[k].kp)
                 runs[case.wear.model].append(SectionRun(k, sim, wear, weight))
         steps = [wear_step(case, index, profiles, sections=tuple(runs[case.wear.model]))
                  for case in cases]

@@ -21,6 +21,7 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -40,7 +41,7 @@ from wearsim.conventions import (
     group_of_wheelset,
     wheelset_of,
 )
-from wearsim.dynamics.model import SimulationResult, simulate
+from wearsim.dynamics.model import PackedContact, SimulationResult, simulate
 from wearsim.errors import InputError, PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
@@ -156,26 +157,41 @@ def wheelset_tables(tables: dict[str, ContactTable]) -> tuple[ContactTable, ...]
 
 def simulate_section(case: Case, tables: tuple[ContactTable, ...], section: int,
                      progress: Callable[[float, float], None] | None = None,
-                     kp: tuple[KPTable, ...] | None = None) -> SimulationResult:
+                     kp: tuple[KPTable, ...] | None = None,
+                     packed: PackedContact | None = None) -> SimulationResult:
     """Simulate one track section; ``progress(t, duration)`` (s) is called as it goes;
-    ``kp`` the Kik-Piotrowski tables of ``tables`` (``contact.normal: kp``)."""
+    ``kp`` the Kik-Piotrowski tables of ``tables`` (``contact.normal: kp``); ``packed``
+    both as the kernel reads them, when already made (:class:`SectionContact`)."""
     from wearsim.study.warmup import wait_for_kernels
 
     wait_for_kernels()  # a first run's kernels, compiled in parallel with the contact tables
-    model, _, duration = model_from_case(case, section, tables=tables, kp=kp)
+    model, _, duration = model_from_case(case, section, tables=tables, kp=kp, packed=packed)
     s = case.simulation
     tick = None if progress is None else (lambda t: progress(t, duration))
     return simulate(model, duration, s.time_step, s.output_step, progress=tick)
 
 
+class SectionContact(NamedTuple):
+    """What the contact of one section's wheelsets 1..4 needs beyond the contact tables:
+    their Kik-Piotrowski tables (``contact.normal: kp``, else None) and both packed for the
+    kernel. Sections that share their contact tables share this (:func:`step_contact`)."""
+
+    kp: tuple[KPTable, ...] | None
+    packed: PackedContact
+
+
 def simulate_and_wear(case: Case, tables: dict[str, ContactTable], section: int,
                       profiles: dict[str, Profile],
-                      progress: Callable[[float, float], None] | None = None
+                      progress: Callable[[float, float], None] | None = None,
+                      contact: SectionContact | None = None
                       ) -> tuple[SimulationResult, WearResult]:
-    """The simulation of one track section and its wear by the case's pipeline."""
-    kp = section_kp(case, tables, profiles)
-    sim = simulate_section(case, wheelset_tables(tables), section, progress, kp=kp)
-    return sim, wear_of(case, sim, wheel_profiles(profiles), section=section, kp=kp)
+    """The simulation of one track section and its wear by the case's pipeline;
+    ``contact`` that of ``tables`` (:func:`step_contact`), made here when not given."""
+    if contact is None:
+        contact = step_contact(case, {section: tables}, profiles)[section]
+    sim = simulate_section(case, wheelset_tables(tables), section, progress, kp=contact.kp,
+                           packed=contact.packed)
+    return sim, wear_of(case, sim, wheel_profiles(profiles), section=section, kp=contact.kp)
 
 
 def section_kp(case: Case, tables: dict[str, ContactTable], profiles: dict[str, Profile]
@@ -188,6 +204,39 @@ def section_kp(case: Case, tables: dict[str, ContactTable], profiles: dict[str, 
 
     return kp_tables(case, wheelset_tables(tables),
                      [profiles[group_of_wheelset(i)] for i in (1, 2, 3, 4)])
+
+
+def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
+                 profiles: dict[str, Profile], pool: Executor | None = None
+                 ) -> dict[int, SectionContact]:
+    """The :class:`SectionContact` of every section of a wear step, made once per distinct
+    contact table: sections that share their tables (:func:`section_tables`) share it. With
+    a ``pool`` the distinct Kik-Piotrowski tables are made in its processes at the same
+    time (the same numbers)."""
+    from wearsim.case.translate import kp_tables, packed_contact
+
+    made: dict[int, KPTable] = {}
+    if case.contact.normal == "kp":
+        distinct: dict[int, tuple[ContactTable, Profile]] = {}
+        for own in tables.values():
+            for g in GROUPS:
+                distinct.setdefault(id(own[g]), (own[g], profiles[g]))
+        if pool is not None and len(distinct) > 1:
+            jobs = {key: pool.submit(kp_tables, case, (table,), (wheel,))
+                    for key, (table, wheel) in distinct.items()}
+            made = {key: job.result()[0] for key, job in jobs.items()}
+        else:
+            made = {key: kp_tables(case, (table,), (wheel,))[0]
+                    for key, (table, wheel) in distinct.items()}
+    out: dict[int, SectionContact] = {}
+    shared: dict[int, SectionContact] = {}
+    for k, own in tables.items():
+        if id(own) not in shared:
+            four = wheelset_tables(own)
+            kp = tuple(made[id(t)] for t in four) if made else None
+            shared[id(own)] = SectionContact(kp=kp, packed=packed_contact(case, four, kp))
+        out[k] = shared[id(own)]
+    return out
 
 
 def section_workers(case: Case) -> int:
@@ -262,15 +311,17 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
         if tables is None:
             tables = section_tables(case, profiles, pool, rails)
         weights = section_weights(case)
+        contact = step_contact(case, tables, profiles, pool)
         if pool is not None and len(weights) > 1:
             # each section in its own process, the longest first so that the processes end
             # together; collected in section order, summed as below (the same numbers)
-            jobs = {k: pool.submit(simulate_and_wear, case, tables[k], k, profiles)
+            jobs = {k: pool.submit(simulate_and_wear, case, tables[k], k, profiles, None,
+                                   contact[k])
                     for k in longest_first(case)}
             done = [jobs[k].result() for k in range(len(weights))]
         else:
             done = [simulate_and_wear(case, tables[k], k, profiles, None if progress is None
-                                      else (lambda t, d, k=k: progress(k, t, d)))
+                                      else (lambda t, d, k=k: progress(k, t, d)), contact[k])
                     for k in range(len(weights))]
         sections = tuple(SectionRun(k, sim, wear, weight)
                          for k, ((sim, wear), weight) in enumerate(zip(done, weights,
