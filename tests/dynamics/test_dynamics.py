@@ -296,7 +296,7 @@ def test_simulate_command_writes_the_documented_layout(tmp_path):
             assert np.all(np.isnan(g["y_wheel"][:][off]))
         assert f["/history/wheelsets/y"].shape == (n, 4)
         assert f["/history/bodies/carbody/roll"].shape == (n,)
-        assert "heun" == f["/simulation"].attrs["integrator"]
+        assert f["/simulation"].attrs["integrator"] == "adaptive"  # the case default
     # an existing output is not overwritten without --force: InputError (exit status 2)
     again = CliRunner().invoke(command, args)
     assert again.exit_code != 0

@@ -35,24 +35,27 @@ import numpy as np
 import pytest
 
 from wearsim.case.schema import load_case
-from wearsim.case.translate import model_from_case
+from wearsim.case.translate import model_from_case, step_control
 from wearsim.dynamics.model import SimulationResult, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
 DIGESTS = ROOT / "tests" / "data" / "dynamics_digests.json"
 
 # name: (case file, --set overrides, duration in s or None for the whole track)
+# (fixed Heun steps, as before the adaptive integrator existed, and that integrator)
+HEUN = "simulation.integrator=heun"
 RUNS = {
-    "r500": ("r500.yaml", (), None),
-    "slide_10": ("slide_10.yaml", (), None),
-    "r500_fastrip": ("r500.yaml", ("contact.method=fastrip",), 3.6),
-    "r500_erri_low": ("r500.yaml", ("track.irregularities.model=erri_low",), 3.6),
+    "r500": ("r500.yaml", (HEUN,), None),
+    "slide_10": ("slide_10.yaml", (HEUN,), None),
+    "r500_fastrip": ("r500.yaml", ("contact.method=fastrip", HEUN), 3.6),
+    "r500_erri_low": ("r500.yaml", ("track.irregularities.model=erri_low", HEUN), 3.6),
+    "r500_adaptive": ("r500.yaml", (), None),
 }
 
 NOTE = ("compiled: numba compiles the kernels in the run's process (empty NUMBA_CACHE_DIR); "
         "cached: a second process loads them from that cache. SHA-256 over every field of "
-        "the SimulationResult of `simulate(model, duration, "
-        "case time_step, case output_step)` with the model of `model_from_case(load_case("
+        "the SimulationResult of `simulate(model, duration, case time_step, case "
+        "output_step, control=step_control(case))` with the model of `model_from_case(load_case("
         "cases/<file>, overrides))`, fields in dataclass order, each array hashed as its "
         "dtype, shape and C-order bytes, each scalar as its float64 bytes. duration null: the "
         "track's length / speed (280 m). Regenerate: python "
@@ -80,7 +83,7 @@ def run_digest(name: str) -> str:
     model, _, length_time = model_from_case(case)
     sim = case.simulation
     result = simulate(model, length_time if duration is None else duration, sim.time_step,
-                      sim.output_step)
+                      sim.output_step, control=step_control(case))
     return result_digest(result)
 
 

@@ -32,7 +32,7 @@ def _wait_in_worker() -> float:
 
 
 def test_a_forked_worker_waits_for_the_compilation_without_joining(monkeypatch):
-    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
+    monkeypatch.setattr(warmup, "kernels_cached", lambda case=None: False)
     monkeypatch.setattr(warmup, "_compile_dynamics", _slow_compile)
     monkeypatch.setattr(warmup, "_pending", [])
     assert warmup.compile_in_background(case=None)

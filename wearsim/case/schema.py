@@ -157,11 +157,18 @@ class SpinSpec:
 @dataclass(frozen=True)
 class SimulationSpec:
     speed: float = _f(150.0, "vehicle speed", "km/h", gt=0.0, le=500.0)
-    time_step: float = _f(5e-4, "integration time step (fixed-step Heun; worn, conformal flange "
-                          "contact needs 0.5 ms at 150 km/h, new profiles 1 ms)", "s",
-                          ge=1e-6, le=0.01)
+    time_step: float = _f(5e-4, "integration time step: every step of integrator heun, the "
+                          "first of adaptive (heun on worn profiles in flange contact at 150 "
+                          "km/h: 0.25 ms or less, docs/methods.md §4)", "s", ge=1e-6, le=0.01)
     output_step: float = _f(0.01, "output (history) time step", "s", gt=0.0, le=1.0)
-    integrator: Literal["heun"] = _f("heun", "time integration scheme (fixed step)")
+    integrator: Literal["heun", "adaptive"] = _f(
+        "adaptive", "time integration: Heun's method with steps sized by their local error "
+        "(adaptive, docs/methods.md §4) or with fixed steps of time_step (heun)")
+    tolerance: float = _f(3e-6, "integrator adaptive: local error allowed per step in every "
+                          "displacement and angle (rad as m), and per 0.01 s in every velocity",
+                          "m", ge=1e-9, le=1e-3)
+    max_time_step: float = _f(2e-3, "integrator adaptive: the longest step", "s",
+                              ge=1e-6, le=0.01)
     spin: list[SpinSpec] = _f([], "prescribed wheelset spin (the full-sliding cases, "
                               "docs/methods.md §13)")
 

@@ -13,7 +13,13 @@ from pathlib import Path
 from wearsim.case.schema import Case, _is_builtin_profile
 from wearsim.contact.geometry import ContactTable, WheelsetOnTrack, contact_table, displacement_grid
 from wearsim.contact.kp_tables import KPTable, kp_table
-from wearsim.dynamics.model import Model, PackedContact, build_model, pack_contact
+from wearsim.dynamics.model import (
+    Model,
+    PackedContact,
+    StepControl,
+    build_model,
+    pack_contact,
+)
 from wearsim.dynamics.track import DesignLine, Irregularities, make_irregularities
 from wearsim.dynamics.vehicle import Vehicle, load_vehicle
 from wearsim.errors import InputError
@@ -198,6 +204,15 @@ def stat2_axes(case: Case) -> Stat2Axes:
     fminy, fmaxy = w.stat2_y_axis
     return Stat2Axes(Fminx=w.Fminx, Fmaxx=w.Fmaxx, Nintx=w.Nintx, Fminy=fminy, Fmaxy=fmaxy,
                      Ninty=w.Ninty)
+
+
+def step_control(case: Case) -> StepControl | None:
+    """The step control of the case's time integration (``simulation.integrator:
+    adaptive``), None for fixed steps of ``simulation.time_step`` (``heun``)."""
+    s = case.simulation
+    if s.integrator == "heun":
+        return None
+    return StepControl(displacement=s.tolerance, max_step=s.max_time_step)
 
 
 def packed_contact(case: Case, tables: Sequence[ContactTable],

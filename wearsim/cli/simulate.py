@@ -28,7 +28,7 @@ def command(case_file: str, output: str, overrides: tuple[str, ...], force: bool
     /history/<wheel id>/N, y_wheel, Y, Q, ...; /vehicle attribute total_mass.
     """
     from wearsim.case.schema import load_case
-    from wearsim.case.translate import check_inputs, input_files, model_from_case
+    from wearsim.case.translate import check_inputs, input_files, model_from_case, step_control
     from wearsim.dynamics.model import simulate
     from wearsim.results.files import check_output
     from wearsim.results.runfile import write_simulation
@@ -44,7 +44,8 @@ def command(case_file: str, output: str, overrides: tuple[str, ...], force: bool
     sim = case.simulation
     start = time.perf_counter()
     if quiet:
-        result = simulate(model, duration, sim.time_step, sim.output_step)
+        result = simulate(model, duration, sim.time_step, sim.output_step,
+                          control=step_control(case))
     else:
         from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -53,10 +54,11 @@ def command(case_file: str, output: str, overrides: tuple[str, ...], force: bool
                       TimeRemainingColumn(), transient=True) as bar:
             task = bar.add_task(case.name, total=duration)
             result = simulate(model, duration, sim.time_step, sim.output_step,
-                              progress=lambda t: bar.update(task, completed=t))
+                              progress=lambda t: bar.update(task, completed=t),
+                              control=step_control(case))
     wall = time.perf_counter() - start
     write_simulation(output, result, vehicle=vehicle, output_step=sim.output_step,
-                     case_document=case.document)
+                     case_document=case.document, integrator=sim.integrator)
     if not quiet:
         click.echo(f"{case.name}: {duration:.2f} s simulated ({case.track[0].length:g} m at "
                    f"{sim.speed:g} km/h) in {wall:.2f} s; written to {output}")

@@ -16,7 +16,7 @@ import numba as nb
 import numpy as np
 
 from wearsim.dynamics.equations import rhs
-from wearsim.dynamics.parameters import Contacts
+from wearsim.dynamics.parameters import Contacts, Memory
 from wearsim.dynamics.state import NO_REFCOUNT, S_CLIMB, S_CONTACT, S_DIVERGE, S_OK
 
 
@@ -132,3 +132,102 @@ def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0,
                 info[0] = -1
                 return S_DIVERGE, g, j
     return S_OK, step0 + n_steps, j
+
+
+@nb.njit(**NO_REFCOUNT)
+def _scaled_error(h, k1, k2, atol):
+    """Largest local error of a Heun step over its tolerance: the difference to the embedded
+    Euler step, h |k2 - k1| / 2, per state over ``atol`` (Hairer, Nørsett & Wanner 1993,
+    §II.4, with the maximum norm)."""
+    err = 0.0
+    for q in range(k1.size):
+        e = 0.5 * h * abs(k2[q] - k1[q]) / atol[q]
+        if e > err:
+            err = e
+    return err
+
+
+@nb.njit(**NO_REFCOUNT)
+def _copy_memory(src, dst):
+    """dst <- src for the contact memories (to take back a rejected step)."""
+    for a in range(src.creep_ratio.shape[0]):
+        for b in range(src.creep_ratio.shape[1]):
+            dst.approach[a, b] = src.approach[a, b]
+            for c in range(src.creep_ratio.shape[2]):
+                dst.creep_ratio[a, b, c] = src.creep_ratio[a, b, c]
+
+
+@nb.njit(cache=True)
+def adaptive_steps(x, j0, j1, final, h_out, inp, mem, timers, hist, info, npass, atol, ctl):
+    """Heun steps of controlled size over the output intervals j0 .. j1 (output j at
+    t = j h_out; x is advanced in place), storing outputs j0 .. j1 - 1 (and j1 when
+    ``final``). A step whose local error (:func:`_scaled_error`) exceeds 1 is taken back
+    and retried shorter; the next step's size is h (0.9 / err^(1/2)), within [h / 5, 2 h]
+    and at most ``ctl[1]`` (no growth just after a rejection). Steps end on the output
+    times. ``ctl`` = (step size carried between calls, largest step, accepted steps,
+    rejected steps). Returns (status, time, output index) as :func:`integrate_steps`."""
+    nx = x.size
+    k1 = np.zeros(nx)
+    k2 = np.zeros(nx)
+    xp = np.zeros(nx)
+    saved = Memory(np.zeros_like(mem.creep_ratio), np.zeros_like(mem.approach))
+    P = inp.table.fields.shape[2]
+    out = Contacts(np.zeros((4, 2, P, hist.points.shape[4])), np.zeros((4, 2, 2)),
+                   np.zeros((4, 2), dtype=np.bool_), np.zeros((4, 2), dtype=np.bool_), info)
+    out2 = Contacts(np.zeros((4, 2, P, hist.points.shape[4])), np.zeros((4, 2, 2)),
+                    np.zeros((4, 2), dtype=np.bool_), np.zeros((4, 2), dtype=np.bool_), info)
+    climb_time = inp.par.climb_distance / inp.par.speed
+    h, h_max = ctl[0], ctl[1]
+    for j in range(j0, j1 + 1):
+        if j == j1 and not final:  # output j1 starts the next call
+            break
+        t = j * h_out
+        st = rhs(t, x, k1, inp, mem, out, npass)
+        if st != S_OK:
+            return st, t, j
+        if j < hist.time.size:
+            _store(hist, j, t, x, out)
+        if j == j1:
+            break
+        t_end = (j + 1) * h_out
+        while True:
+            hh = min(h, t_end - t)
+            if t_end - t - hh < 0.2 * hh:  # no sliver of a step before the output time
+                hh = t_end - t
+            _copy_memory(mem, saved)
+            rejected = False
+            while True:
+                for q in range(nx):
+                    xp[q] = x[q] + hh * k1[q]
+                st = rhs(t + hh, xp, k2, inp, mem, out2, npass)
+                err = _scaled_error(hh, k1, k2, atol) if st == S_OK else 1e9
+                if err <= 1.0 or hh <= 1e-7:
+                    break
+                _copy_memory(saved, mem)
+                ctl[3] += 1
+                rejected = True
+                hh = max(1e-7, hh * max(0.2, 0.9 / math.sqrt(err)))
+            if st != S_OK:
+                return st, t + hh, j
+            st = _check_wheels(hh, climb_time, out.climbing, out.unloaded, out2.unloaded,
+                               timers, hist.unloaded, j, info)
+            if st != S_OK:
+                return st, t, j
+            for q in range(nx):
+                x[q] += 0.5 * hh * (k1[q] + k2[q])
+                if not math.isfinite(x[q]):
+                    info[0] = -1
+                    return S_DIVERGE, t, j
+            ctl[2] += 1
+            grow = 0.9 / math.sqrt(max(err, 1e-8))
+            proposed = min(h_max, hh * min(1.0 if rejected else 2.0, max(0.2, grow)))
+            # a step cut short by the output time says nothing against the longer one
+            h = max(h, proposed) if hh < h and not rejected else proposed
+            if t_end - t - hh <= 1e-12 * h_out:
+                break
+            t += hh
+            st = rhs(t, x, k1, inp, mem, out, npass)
+            if st != S_OK:
+                return st, t, j
+        ctl[0] = h
+    return S_OK, j1 * h_out, j1

@@ -122,7 +122,7 @@ from wearsim.contact.kp_tables import KPTable
 from wearsim.conventions import WHEEL_IDS
 from wearsim.dynamics.equations import body_positions, rhs
 from wearsim.dynamics.frames import irregularity_at
-from wearsim.dynamics.integrate import History, WheelTimers, heun_steps
+from wearsim.dynamics.integrate import History, WheelTimers, adaptive_steps, heun_steps
 from wearsim.dynamics.parameters import (
     METHOD_FASTRIP,
     METHOD_FASTSIM_ELLIPTIC,
@@ -444,8 +444,11 @@ def evaluate(model: Model, t: float, x: np.ndarray, mem_u: np.ndarray, mem_w: np
 
 def simulate(model: Model, duration: float, time_step: float = 5e-4,
              output_step: float = 0.01, x0: np.ndarray | None = None,
-             progress: Callable[[float], None] | None = None) -> SimulationResult:
-    """Run the fixed-step Heun integration over ``duration`` seconds (carbody from s = 0).
+             progress: Callable[[float], None] | None = None,
+             control: StepControl | None = None) -> SimulationResult:
+    """Run Heun's integration over ``duration`` seconds (carbody from s = 0): with fixed
+    steps of ``time_step`` seconds, or with ``control`` steps of controlled local error
+    (:class:`StepControl`; ``time_step`` is then the first step).
 
     ``progress`` (optional) is called with the simulated time after each of about 50
     chunks of the run (for a progress bar); the result does not depend on it.
@@ -471,6 +474,10 @@ def simulate(model: Model, duration: float, time_step: float = 5e-4,
     timers = WheelTimers(climbing=np.zeros((4, 2)), unloaded=np.zeros((4, 2)))
     mem = Memory(creep_ratio=mem_u, approach=mem_w)
     info = np.zeros(2, dtype=np.int64)
+    if control is not None:
+        _simulate_adaptive(model, n_out - 1, output_step, time_step, control, x, mem, timers,
+                           hist, info, progress)
+        return _result(model, hist, time_step)
     chunk = n_steps if progress is None else max(n_every, (n_steps // 50) // n_every * n_every)
     step, j = 0, 0
     while True:
@@ -485,6 +492,65 @@ def simulate(model: Model, duration: float, time_step: float = 5e-4,
             progress(step * time_step)
         if final:
             break
+    return _result(model, hist, time_step)
+
+
+@dataclass(frozen=True)
+class StepControl:
+    """Heun's steps sized by their local error (``simulation.integrator: adaptive``).
+
+    A step's error is estimated against the embedded Euler step and must stay below
+    ``displacement`` [m] in every displacement and angle of the state (rad taken as m),
+    ``displacement / 0.01 s`` in every velocity [m/s, rad/s] and that over the nominal
+    rolling radius in the wheelsets' spins [rad/s]; steps are at most ``max_step`` [s]
+    (:func:`wearsim.dynamics.integrate.adaptive_steps`).
+    """
+
+    displacement: float = 3e-6
+    max_step: float = 2e-3
+
+
+def _tolerances(model: Model, control: StepControl) -> np.ndarray:
+    """The absolute error allowed per step in each state (NX,)."""
+    d = control.displacement
+    v = d / 0.01
+    atol = np.full(NX, d)
+    for i in range(4):
+        atol[5 * i + 2:5 * i + 4] = v
+        atol[5 * i + 4] = v / model.inputs.par.nominal_radius
+    for base in BODY_BASE:
+        atol[base + 4:base + 8] = v
+    atol[TRACK_BASE + 1::2] = v
+    return atol
+
+
+def _simulate_adaptive(model, n_intervals, output_step, first_step, control, x, mem, timers,
+                       hist, info, progress) -> None:
+    """The controlled-step integration of :func:`simulate`, in about 50 chunks of output
+    intervals when ``progress`` is asked for (the steps run across the chunks unchanged)."""
+    if not (control.displacement > 0.0 and control.max_step > 0.0):
+        raise InputError("need a tolerance > 0 and a largest step > 0",
+                         field="simulation.tolerance")
+    atol = _tolerances(model, control)
+    ctl = np.array([min(first_step, control.max_step), control.max_step, 0.0, 0.0])
+    chunk = n_intervals if progress is None else max(1, n_intervals // 50)
+    j = 0
+    while True:
+        j1 = min(n_intervals, j + chunk)
+        st, t, jj = adaptive_steps(x, j, j1, j1 == n_intervals, float(output_step),
+                                   model.inputs, mem, timers, hist, info, 1, atol, ctl)
+        if st != S_OK:
+            _raise(st, info, t, model)
+        j = j1
+        if progress is not None:
+            progress(j * output_step)
+        if j == n_intervals:
+            return
+
+
+def _result(model: Model, hist: History, time_step: float) -> SimulationResult:
+    """The simulation result of the outputs ``hist``."""
+    n_out = hist.time.size
     V = model.speed
     out_t, out_x = hist.time, hist.state
     ws = out_x[:, :20].reshape(n_out, 4, 5)

@@ -175,8 +175,9 @@ def _plain(value: Any) -> Any:
 
 def write_simulation(path: str | Path, result: SimulationResult, *,
                      vehicle: Vehicle | None = None, output_step: float | None = None,
-                     case_document: dict | None = None) -> Path:
-    """Write one simulation to an HDF5 file, atomically (temporary file, then replace)."""
+                     case_document: dict | None = None, integrator: str = "heun") -> Path:
+    """Write one simulation to an HDF5 file, atomically (temporary file, then replace);
+    ``integrator`` the scheme that made it (``simulation.integrator``)."""
     path = Path(path)
     with hdf5_output(path) as f:
         write_history(f.create_group("history"), result)
@@ -188,7 +189,7 @@ def write_simulation(path: str | Path, result: SimulationResult, *,
             output_step = float(result.time[1] - result.time[0])
         if output_step is not None:
             sim.attrs["output_step"] = output_step
-        sim.attrs["integrator"] = "heun"
+        sim.attrs["integrator"] = integrator
         sim.attrs["software"] = f"wearsim {__version__}"
         if case_document is not None:
             sim.attrs["case"] = yaml.safe_dump(case_document, sort_keys=False)

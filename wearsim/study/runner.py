@@ -31,6 +31,7 @@ from wearsim.case.translate import (
     model_from_case,
     section_speed,
     stat2_axes,
+    step_control,
     wear_law,
 )
 from wearsim.contact.geometry import ContactTable, table_conicity
@@ -168,7 +169,8 @@ def simulate_section(case: Case, tables: tuple[ContactTable, ...], section: int,
     model, _, duration = model_from_case(case, section, tables=tables, kp=kp, packed=packed)
     s = case.simulation
     tick = None if progress is None else (lambda t: progress(t, duration))
-    return simulate(model, duration, s.time_step, s.output_step, progress=tick)
+    return simulate(model, duration, s.time_step, s.output_step, progress=tick,
+                    control=step_control(case))
 
 
 class SectionContact(NamedTuple):

@@ -31,11 +31,13 @@ _pending: list = []
 _WAIT_ELSEWHERE = 600.0  # s: longest wait of a process that did not start the compilation
 
 
-def kernels_cached() -> bool:
-    """Whether numba's cache holds the time integration kernel (its index file exists)."""
-    from wearsim.dynamics.integrate import heun_steps
+def kernels_cached(case: Case | None = None) -> bool:
+    """Whether numba's cache holds the time integration kernel of the case's
+    ``simulation.integrator`` (its index file exists)."""
+    from wearsim.dynamics.integrate import adaptive_steps, heun_steps
 
-    cache = getattr(heun_steps, "_cache", None)
+    heun = case is not None and case.simulation.integrator == "heun"
+    cache = getattr(heun_steps if heun else adaptive_steps, "_cache", None)
     locator = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
     return locator is None or Path(locator).exists()
 
@@ -46,7 +48,7 @@ def compile_in_background(case: Case) -> bool:
     Returns True when the process was started (the kernels were not cached), False
     when there is nothing to do (cached, or no way to fork on this platform).
     """
-    if _pending or kernels_cached() or not sys.platform.startswith("linux"):
+    if _pending or kernels_cached(case) or not sys.platform.startswith("linux"):
         return False
     context = multiprocessing.get_context("fork")
     done = context.Event()
@@ -94,11 +96,12 @@ def _compile_dynamics(case: Case) -> None:
     """The equations of motion and the time integration, by a two-step simulation (the
     equations are compiled once: the integration passes ``npass`` as a run-time integer,
     as the calls from Python do)."""
+    from wearsim.case.translate import step_control
     from wearsim.dynamics import model as dynamics
 
     model = _model(case)
     dt = case.simulation.time_step
-    dynamics.simulate(model, 2 * dt, dt, dt)
+    dynamics.simulate(model, 2 * dt, dt, dt, control=step_control(case))
 
 
 def synthetic_table(case: Case):

@@ -1,0 +1,88 @@
+"""Heun's method with steps sized by their local error (``simulation.integrator: adaptive``,
+docs/methods.md §4).
+
+Oracles: the same equations integrated with fixed steps four times shorter than the
+former default (0.125 ms), where halving the step again or doubling it changes the wear
+by less than 0.2 % (a converged solution, not earlier output of this integrator); the
+invariants of a deterministic run (the same numbers with and without a progress display).
+
+The worn profiles are those of the Hertz network prediction after 11 320 km
+(``tests/data/profiles/s1002_worn_network_hertz_11320km_*.csv``, written by wearsim with
+fixed 0.5 ms steps): their flange roots are grooved, and on R500 at 150 km/h the trailing
+wheelset jumps across the groove of its inner wheel near s = 83 m.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from reference_data import DATA, REPO_ROOT
+
+from wearsim.case.schema import load_case
+from wearsim.case.translate import model_from_case, step_control
+from wearsim.dynamics.model import StepControl, simulate
+from wearsim.profiles.files import read_profile
+from wearsim.study.runner import section_tables, wear_of, wheel_profiles, wheelset_tables
+
+CASE = REPO_ROOT / "cases" / "r500.yaml"
+
+
+def _outer_volume(case, profiles, sim) -> float:
+    """Worn volume of the outer wheels (wheelsets 1 and 4) of one simulation [m^3]."""
+    wear = wear_of(case, sim, wheel_profiles(profiles))
+    return sum(float(np.sum(wear.volume[w])) for w in ("111l", "111r", "122l", "122r"))
+
+
+@pytest.fixture(scope="module")
+def grooved():
+    case = load_case(CASE, ())
+    profiles = {g: read_profile(DATA / "profiles" / f"s1002_worn_network_hertz_11320km_{g}.csv",
+                                "wheel") for g in ("outer", "inner")}
+    tables = section_tables(case, profiles)
+    model, _, duration = model_from_case(case, 0, tables=wheelset_tables(tables[0]))
+    return case, profiles, model, duration
+
+
+def test_adaptive_steps_follow_the_converged_solution_on_grooved_profiles(grooved):
+    """Fixed 0.5 ms steps overshoot the jump across the groove (Q 127 kN against the
+    converged 113 kN) and overestimate the outer wheels' wear by 8 % (185.0, 184.8 and
+    184.6 mm^3 with 0.0625, 0.125 and 0.25 ms); the controlled steps shorten there and give
+    the converged wear within 0.5 % (measured 0.02 %) and its peak load."""
+    case, profiles, model, duration = grooved
+    ref = simulate(model, duration, 1.25e-4, 0.01)
+    converged = _outer_volume(case, profiles, ref)
+    fixed = simulate(model, duration, 5e-4, 0.01)
+    adaptive = simulate(model, duration, 5e-4, 0.01, control=step_control(case))
+    assert _outer_volume(case, profiles, adaptive) == pytest.approx(converged, rel=5e-3)
+    assert _outer_volume(case, profiles, fixed) > 1.05 * converged
+    assert adaptive.Q.max() == pytest.approx(ref.Q.max(), rel=0.01)
+    assert fixed.Q.max() > 1.1 * ref.Q.max()
+
+
+def test_adaptive_steps_on_new_profiles_are_closer_to_converged_than_fixed_ones():
+    """R500 on new profiles: wheelset displacements and wheel loads of the controlled steps
+    are nearer the 0.125 ms solution than those of fixed 0.5 ms steps (2.4 against 5.2 µm,
+    0.09 against 0.49 kN with the tolerance of 1 µm)."""
+    case = load_case(CASE, ())
+    model, _, duration = model_from_case(case)
+    ref = simulate(model, duration, 1.25e-4, 0.01)
+    fixed = simulate(model, duration, 5e-4, 0.01)
+    adaptive = simulate(model, duration, 5e-4, 0.01, control=StepControl(displacement=1e-6))
+    for name in ("wheelset_dy", "Q"):
+        error = {k: np.abs(getattr(r, name) - getattr(ref, name)).max()
+                 for k, r in (("fixed", fixed), ("adaptive", adaptive))}
+        assert error["adaptive"] < 0.6 * error["fixed"], (name, error)
+    assert np.abs(adaptive.wheelset_dy - ref.wheelset_dy).max() < 5e-6
+
+
+def test_a_progress_display_does_not_change_the_numbers():
+    """The steps run across the progress display's chunks unchanged: bit-identical."""
+    case = load_case(CASE, ())
+    model, _, _ = model_from_case(case)
+    control = step_control(case)
+    plain = simulate(model, 2.0, 5e-4, 0.01, control=control)
+    seen = []
+    shown = simulate(model, 2.0, 5e-4, 0.01, control=control, progress=seen.append)
+    assert len(seen) > 10 and seen[-1] == pytest.approx(2.0)
+    assert np.array_equal(plain.state, shown.state)
+    assert np.array_equal(plain.points, shown.points, equal_nan=True)
