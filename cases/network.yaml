@@ -21,13 +21,8 @@
 #
 # The run goes to 200 000 km or to the first EN 15313 reprofiling limit (run.until), with
 # robust wear steps of about 0.1 mm (docs/methods.md §10) and the vehicle running both ways.
-# The dynamics take FASTSIM's creep forces from its normalised table (docs/methods.md §6):
-# about twice as fast, wear volumes within 0.5 % of the direct method on the study cases,
-# well inside what the step size changes; the wear itself keeps the full cell field.
 extends: study.yaml
 name: network
-contact:
-  creep_forces: table
 track:
   - {length: 200.0, lead_in: 0.0, transition_in: 0.0, transition_out: 0.0, lead_out: 0.0,
      speed: 140.0, friction: 0.45, network_length: 60000.0}

@@ -25,6 +25,9 @@ from wearsim.profiles.files import read_profile
 from wearsim.study.runner import section_tables, wear_of, wheel_profiles, wheelset_tables
 
 CASE = REPO_ROOT / "cases" / "r500.yaml"
+# FASTSIM on its cells at every evaluation: the integrator's error alone (the creep table's
+# interpolation is checked in tests/contact/test_creep_table.py)
+DIRECT = ("contact.creep_forces=direct",)
 
 
 def _outer_volume(case, profiles, sim) -> float:
@@ -35,7 +38,7 @@ def _outer_volume(case, profiles, sim) -> float:
 
 @pytest.fixture(scope="module")
 def grooved():
-    case = load_case(CASE, ())
+    case = load_case(CASE, DIRECT)
     profiles = {g: read_profile(DATA / "profiles" / f"s1002_worn_network_hertz_11320km_{g}.csv",
                                 "wheel") for g in ("outer", "inner")}
     tables = section_tables(case, profiles)
@@ -63,7 +66,7 @@ def test_adaptive_steps_on_new_profiles_are_closer_to_converged_than_fixed_ones(
     """R500 on new profiles: wheelset displacements and wheel loads of the controlled steps
     are nearer the 0.125 ms solution than those of fixed 0.5 ms steps (2.4 against 5.2 µm,
     0.09 against 0.49 kN with the tolerance of 1 µm)."""
-    case = load_case(CASE, ())
+    case = load_case(CASE, DIRECT)
     model, _, duration = model_from_case(case)
     ref = simulate(model, duration, 1.25e-4, 0.01)
     fixed = simulate(model, duration, 5e-4, 0.01)
@@ -77,7 +80,7 @@ def test_adaptive_steps_on_new_profiles_are_closer_to_converged_than_fixed_ones(
 
 def test_a_progress_display_does_not_change_the_numbers():
     """The steps run across the progress display's chunks unchanged: bit-identical."""
-    case = load_case(CASE, ())
+    case = load_case(CASE, DIRECT)
     model, _, _ = model_from_case(case)
     control = step_control(case)
     plain = simulate(model, 2.0, 5e-4, 0.01, control=control)

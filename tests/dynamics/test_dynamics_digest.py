@@ -42,14 +42,16 @@ ROOT = Path(__file__).resolve().parents[2]
 DIGESTS = ROOT / "tests" / "data" / "dynamics_digests.json"
 
 # name: (case file, --set overrides, duration in s or None for the whole track)
-# (fixed Heun steps, as before the adaptive integrator existed, and that integrator)
-HEUN = "simulation.integrator=heun"
+# fixed Heun steps and direct creep forces (the defaults before the adaptive steps and the
+# creep table), the adaptive steps alone, and today's defaults
+HEUN, DIRECT = "simulation.integrator=heun", "contact.creep_forces=direct"
 RUNS = {
-    "r500": ("r500.yaml", (HEUN,), None),
-    "slide_10": ("slide_10.yaml", (HEUN,), None),
-    "r500_fastrip": ("r500.yaml", ("contact.method=fastrip", HEUN), 3.6),
-    "r500_erri_low": ("r500.yaml", ("track.irregularities.model=erri_low", HEUN), 3.6),
-    "r500_adaptive": ("r500.yaml", (), None),
+    "r500": ("r500.yaml", (HEUN, DIRECT), None),
+    "slide_10": ("slide_10.yaml", (HEUN, DIRECT), None),
+    "r500_fastrip": ("r500.yaml", ("contact.method=fastrip", HEUN, DIRECT), 3.6),
+    "r500_erri_low": ("r500.yaml", ("track.irregularities.model=erri_low", HEUN, DIRECT), 3.6),
+    "r500_adaptive": ("r500.yaml", (DIRECT,), None),
+    "r500_defaults": ("r500.yaml", (), None),
 }
 
 NOTE = ("compiled: numba compiles the kernels in the run's process (empty NUMBA_CACHE_DIR); "

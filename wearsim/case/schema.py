@@ -121,10 +121,10 @@ class ContactSpec:
         "fastrip)")
     method: Literal["fastsim", "fastrip"] = _f("fastsim", "tangential contact method")
     creep_forces: Literal["direct", "table"] = _f(
-        "direct", "creep forces in the dynamics: direct (the method on its m x n cells at "
-        "every contact point and step) or table (the same method's totals from a "
-        "precomputed table of the normalised creepages, about 1 % of mu N from direct; the "
-        "wear always uses the direct cell field; docs/methods.md §6)")
+        "table", "creep forces in the dynamics: table (the method's totals from a "
+        "precomputed table of the normalised creepages, within 1 % of mu N of direct, wear "
+        "volumes within 0.5 %) or direct (the method on its m x n cells at every contact "
+        "point and step); the wear always uses the direct cell field; docs/methods.md §6")
     normal: Literal["hertz", "kp"] = _f(
         "hertz", "normal contact method: hertz (ellipse at each rigid contact point) or kp "
         "(Kik-Piotrowski non-Hertzian patches, docs/methods.md §19)")
