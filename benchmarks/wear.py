@@ -50,9 +50,12 @@ def timed(function, repeats: int = 3) -> tuple[float, float, object]:
     return wall, cpu, result
 
 
-def one_step(model: str, creep_forces: str = "direct") -> tuple[float, float]:
-    case = load_case(CASES / "r500.yaml", [f"wear.model={model}",
-                                           f"contact.creep_forces={creep_forces}"])
+def one_step(model: str, creep_forces: str | None = None) -> tuple[float, float]:
+    """One R500 wear step with the case's defaults (or the given ``contact.creep_forces``)."""
+    sets = [f"wear.model={model}"]
+    if creep_forces is not None:
+        sets.append(f"contact.creep_forces={creep_forces}")
+    case = load_case(CASES / "r500.yaml", sets)
     wear_step(case, 1, initial_profiles(case))  # compile / load the caches
     wall, cpu, _ = timed(lambda: wear_step(case, 1, initial_profiles(case)))
     return wall, cpu

@@ -308,6 +308,27 @@ def test_keep_history_last_or_none_keeps_the_wear_and_a_small_file(tmp_path):
                                       b[f"steps/{step}/wear/{name}"][()])
 
 
+def test_keep_history_last_writes_the_last_completed_step_when_a_run_is_interrupted(tmp_path):
+    """``keep_history: last`` writes the histories once, when the run ends: a run
+    interrupted after its second step (Ctrl-C in ``report``) has them for that step, and
+    they are those of the same step in a run that keeps every history."""
+    case = load_case(CASES / "tangent.yaml", ["run.steps=3", "run.keep_history=last"])
+
+    def stop_after_two(step, seconds):
+        if step.index == 2:
+            raise KeyboardInterrupt
+
+    path = tmp_path / "last.h5"
+    with pytest.raises(KeyboardInterrupt):
+        run_case(case, path, report=stop_after_two)
+    assert _history_names(path) == {"0001": [], "0002": ["history"]}
+    every = run_case(load_case(CASES / "tangent.yaml", ["run.steps=2"]), tmp_path / "all.h5")
+    with h5py.File(path) as a, h5py.File(every) as b:
+        for name in ("time", "wheelsets/y"):
+            assert np.array_equal(a[f"steps/0002/history/{name}"][()],
+                                  b[f"steps/0002/history/{name}"][()])
+
+
 def test_sections_in_parallel_give_the_serial_numbers():
     """Two track sections simulated in two processes: bit for bit the numbers of the same
     step simulated one section after the other (the sections are independent)."""

@@ -313,7 +313,8 @@ class RunSpec:
     output: str | None = _f(None, "result file (HDF5); null = <case name>.h5")
     keep_history: Literal["all", "last", "none"] = _f(
         "all", "time histories kept in the result file: of every step, of the last step only "
-        "(a long run's file stays small), or none")
+        "(written when the run ends, also by a failure or an interruption; a long run's "
+        "file stays small), or none")
     workers: int | None = _f(
         None, "processes that simulate the track sections of a wear step at the same time "
         "(same numbers as one after another); null: one per section, up to the machine's "

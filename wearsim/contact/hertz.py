@@ -26,6 +26,7 @@ a, b scale with N^(1/3), the approach with N^(2/3), and N = C_h delta^(3/2)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -43,7 +44,7 @@ __all__ = [
 
 # bisection bounds on ln(g): g from 1e-6 (a/b = 1e6) to 1
 _LN_G_MIN = np.log(1e-6)
-_BISECTION_STEPS = 64
+_NEWTON_STEPS = 3
 
 
 @dataclass(frozen=True)
@@ -123,23 +124,35 @@ def curvature_ratio(g: ArrayLike) -> np.ndarray:
     return np.where(g >= 1.0, 1.0, r)
 
 
-def eccentricity_ratio(A: ArrayLike, B: ArrayLike) -> np.ndarray:
-    """Axis ratio g = min(a,b)/max(a,b) solving the eccentricity equation.
+@lru_cache(maxsize=1)
+def _ratio_grid() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """r(g) of :func:`curvature_ratio` on 4097 nodes uniform in ln g over [ln 1e-6, 0],
+    with its slope dr/d(ln g): the start and the Newton slope of
+    :func:`eccentricity_ratio`."""
+    s = np.linspace(_LN_G_MIN, 0.0, 4097)
+    r = curvature_ratio(np.exp(s))
+    r[-1] = 1.0
+    return s, r, np.gradient(r, s)
 
-    Vectorised bisection on ln(g) (64 halvings of [ln 1e-6, 0]: far below round-off),
-    which is robust for any curvature ratio; r(g) is monotone so the root is unique.
+
+def eccentricity_ratio(A: ArrayLike, B: ArrayLike) -> np.ndarray:
+    """Axis ratio g = min(a,b)/max(a,b) solving the eccentricity equation r(g) = min(A,B) /
+    max(A,B) (:func:`curvature_ratio`).
+
+    r(g) is monotone, so the root is unique: ln g from the tabulated r(g) (linear between
+    4097 nodes uniform in ln g), then Newton steps on r(g) with the tabulated slope, each
+    about a million times closer (within the round-off of r after the third). Axis ratios
+    below 1e-6 are held there.
     """
     A = np.asarray(A, float)
     B = np.asarray(B, float)
     r = np.minimum(A, B) / np.maximum(A, B)
-    lo = np.full(r.shape, _LN_G_MIN)
-    hi = np.zeros(r.shape)
-    for _ in range(_BISECTION_STEPS):
-        mid = 0.5 * (lo + hi)
-        too_small = curvature_ratio(np.exp(mid)) < r
-        lo = np.where(too_small, mid, lo)
-        hi = np.where(too_small, hi, mid)
-    return np.exp(0.5 * (lo + hi))
+    s_nodes, r_nodes, slope = _ratio_grid()
+    s = np.interp(r, r_nodes, s_nodes)
+    for _ in range(_NEWTON_STEPS):
+        step = (curvature_ratio(np.exp(s)) - r) / np.interp(s, s_nodes, slope)
+        s = np.clip(s - np.where(s < 0.0, step, 0.0), _LN_G_MIN, 0.0)
+    return np.exp(s)
 
 
 def _check_positive(name, value):

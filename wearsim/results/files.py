@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -168,6 +169,22 @@ _MEMORY_FILES = iter(range(1 << 62))
 
 
 @contextlib.contextmanager
+def _hdf5_update(path: str | Path):
+    """The HDF5 file ``path`` opened for changes in a copy beside it (a kernel file copy;
+    HDF5 then writes only what changes), flushed to disk and moved over ``path`` in one
+    rename when the block ends; nothing changes if the block raises."""
+    import h5py
+
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        shutil.copyfile(path, tmp)
+        with h5py.File(tmp, "r+") as f:
+            yield f
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+
+
+@contextlib.contextmanager
 def hdf5_output(path: str | Path, base: str | Path | None = None, **create: Any):
     """An HDF5 file built in memory and written to ``path`` atomically when the block ends.
 
@@ -178,6 +195,10 @@ def hdf5_output(path: str | Path, base: str | Path | None = None, **create: Any)
     """
     import h5py
 
+    if base is not None and Path(base).resolve() == Path(path).resolve():
+        with _hdf5_update(path) as f:
+            yield f
+        return
     name = f"<memory {next(_MEMORY_FILES)}>"
     if base is None:
         f = h5py.File(name, "w", driver="core", backing_store=False, **create)

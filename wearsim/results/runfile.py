@@ -337,10 +337,25 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
     if getattr(step, "rails", None):
         _write_rails(g.create_group("rail"), step.rails)
     if histories:
-        for run in step.sections:
-            name = "history" if len(step.sections) == 1 else f"history_{run.section}"
-            write_history(g.create_group(name), run.simulation)
+        _write_histories(g, step)
     g.attrs["complete"] = True
+
+
+def _write_histories(g: h5py.Group, step) -> None:
+    """The time histories of each section of ``step`` in its group ``g``."""
+    for run in step.sections:
+        name = "history" if len(step.sections) == 1 else f"history_{run.section}"
+        write_history(g.create_group(name), run.simulation)
+
+
+def write_last_histories(path: str | Path, step) -> None:
+    """Put ``step``'s time histories into the run file and remove those of every other
+    step (``run.keep_history: last``, at the end of a run), without ever leaving the file
+    half-written (as :func:`append_step`). The step must be in the file already."""
+    path = Path(path)
+    with hdf5_output(path, base=path) as f:
+        _drop_histories(f["steps"])
+        _write_histories(f["steps"][step_name(step.index)], step)
 
 
 def _write_rails(g: h5py.Group, rails) -> None:

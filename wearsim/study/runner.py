@@ -545,18 +545,28 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
     if done and (read_run_end(path) or {}).get("limit"):
         return path  # the run ended at a limit: its interpolated mileage stays as it is
     distances = step_distances(path) if done else []
-    histories = case.run.keep_history != "none"
-    initial, end = profiles, {}
-    for step, seconds in iter_steps(case, profiles, len(done) + 1, progress,
-                                    done_distance=sum(distances),
-                                    previous=distances[-1] if distances else None, end=end):
-        if not resume and step.index == 1:
-            create_run_file(path, case, initial, run_parameters(case), step,
-                            histories=histories, wall_time=seconds)
-        else:
-            append_step(path, step, case, histories=histories, wall_time=seconds)
-        if report is not None:
-            report(step, seconds)
+    # keep_history last: the histories of the run's last step are written once, when the
+    # run ends (also by a failure or Ctrl-C), not with every step and removed again
+    histories = case.run.keep_history == "all"
+    initial, end, last = profiles, {}, None
+    try:
+        for step, seconds in iter_steps(case, profiles, len(done) + 1, progress,
+                                        done_distance=sum(distances),
+                                        previous=distances[-1] if distances else None,
+                                        end=end):
+            if not resume and step.index == 1:
+                create_run_file(path, case, initial, run_parameters(case), step,
+                                histories=histories, wall_time=seconds)
+            else:
+                append_step(path, step, case, histories=histories, wall_time=seconds)
+            last = step
+            if report is not None:
+                report(step, seconds)
+    finally:
+        if last is not None and case.run.keep_history == "last":
+            from wearsim.results.runfile import write_last_histories
+
+            write_last_histories(path, last)
     if path.exists():  # no file when the run stopped before its first step
         write_run_end(path, end["stopped_by"], end["distance"], end["limits"], end["crossing"])
     return path
