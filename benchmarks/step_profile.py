@@ -24,6 +24,7 @@ CASE = Path(__file__).resolve().parents[1] / "cases" / "r500.yaml"
 # (label, module file, function): the stages of a wear step, in the order they run
 STAGES = (
     ("contact tables (3 per step)", "case/translate.py", "geometry_table"),
+    ("kernel tables (packed once per step)", "case/translate.py", "packed_contact"),
     ("model from the case", "case/translate.py", "model_from_case"),
     ("time integration (280 m)", "dynamics/model.py", "simulate"),
     ("wear pipeline (Jendel)", "wear/pipelines.py", "jendel_wear"),

@@ -143,11 +143,14 @@ def first_crossing(limits: Limits, before: Measures, after: Measures) -> Crossin
     return min(found, key=lambda c: c.distance) if found else None
 
 
-def measures_of(profiles, tables, amplitude: float, distance: float) -> Measures:
+def measures_of(profiles, tables, amplitude: float, distance: float,
+                known: tuple | None = None) -> Measures:
     """Sd, Sh, qR (m) and the equivalent conicity at ``amplitude`` (m) of both groups.
 
     ``profiles`` and ``tables`` map the group names to the worn profiles and their
-    contact tables (of the first track section).
+    contact tables (of the first track section). ``known``: (amplitudes, conicity per
+    group) already computed from those tables (a wear step's), used where they hold
+    ``amplitude``.
     """
     import numpy as np
 
@@ -155,8 +158,10 @@ def measures_of(profiles, tables, amplitude: float, distance: float) -> Measures
     from wearsim.profiles.profile import flange_metrics
 
     values: dict[str, dict[str, float]] = {"Sd": {}, "Sh": {}, "qR": {}, "conicity": {}}
+    at = None if known is None else np.flatnonzero(np.asarray(known[0]) == amplitude)
     for g in GROUPS:
         m = flange_metrics(profiles[g])
         values["Sd"][g], values["Sh"][g], values["qR"][g] = m.sd, m.sh, m.qr
-        values["conicity"][g] = float(table_conicity(tables[g], np.array([amplitude]))[0])
+        values["conicity"][g] = (float(known[1][g][at[0]]) if at is not None and at.size
+                                 else float(table_conicity(tables[g], np.array([amplitude]))[0]))
     return Measures(distance, values)

@@ -491,7 +491,8 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
             if step.rails is not None:  # wear.rail: the next step runs on the worn rails
                 rails = {r.section: r.after for r in step.rails}
             distance, previous = distance + step.distance, step.distance
-            after = measures_of(profiles, tables[0], limits.conicity_amplitude, distance)
+            after = measures_of(profiles, tables[0], limits.conicity_amplitude, distance,
+                                known=(case.geometry.conicity_amplitudes, step.conicity))
             crossing, before = first_crossing(limits, before, after), after
     if limits.distance is not None and distance >= limits.distance * (1 - 1e-9):
         stopped_by = "run.until.distance"
