@@ -9,10 +9,11 @@ parallel, and the 28 km R500 prediction.
 One wear step = contact tables of the wheel groups, the 280 m R500 simulation (6.72 s of
 simulated time), the pipeline's wear calculation, the profile update and the equivalent
 conicity of the worn wheels. The parallel steps are one step of ``cases/two_sections.yaml``
-(R500 and R1000, 280 m each) and one of ``cases/network.yaml`` (seven sections, tangent to
-R300), each with its sections one after the other and in two processes; the numbers must
-be bit-identical. The 28 km prediction is 100 R500 steps (Jendel, m = n = 50) written
-step by step to an HDF5 file, as ``wearsim run`` does, by default with ``run.keep_history:
+(R500 and R1000, 280 m each) and two of ``cases/network.yaml`` (seven sections, tangent to
+R300; from new profiles and from the network's after 11 320 km, test data), each with its
+sections one after the other and in two processes; the numbers must be bit-identical.
+The 28 km prediction is 100 R500 steps (Jendel, m = n = 50) written step by step to an
+HDF5 file, as ``wearsim run`` does, by default with ``run.keep_history:
 last`` (``--history all`` keeps every step's histories, as before that option existed).
 
 Each timing prints the wall time and the CPU time of this process: on a machine shared with
@@ -108,15 +109,27 @@ class _TimingPool:
         return total
 
 
-def sections_step(case_file: str) -> tuple[float, float, float, float, bool]:
-    """One step of a case's sections one after the other and in two processes.
+WORN = Path(__file__).resolve().parents[1] / "tests" / "data" / "profiles"
+
+
+def worn_profiles() -> dict:
+    """The network's wheel profiles after 11 320 km (test data, tests/data/README.md)."""
+    from wearsim.profiles.files import read_profile
+
+    return {g: read_profile(WORN / f"s1002_worn_network_hertz_11320km_{g}.csv", "wheel")
+            for g in ("outer", "inner")}
+
+
+def sections_step(case_file: str, worn: bool = False) -> tuple[float, float, float, float, bool]:
+    """One step of a case's sections one after the other and in two processes, from new
+    profiles or (``worn``) the network's after 11 320 km.
 
     Returns the best wall times (serial, parallel), the best CPU times of the serial step
     and of the parallel step's critical path (this process's CPU time plus, for each
     phase of jobs, the longest worker's), and whether the numbers are bit-identical.
     """
     case = load_case(CASES / case_file, ["run.workers=2"])
-    profiles = initial_profiles(case)
+    profiles = worn_profiles() if worn else initial_profiles(case)
     serial = wear_step(case, 1, profiles)
     best = {"serial": float("inf"), "parallel": float("inf"), "serial_cpu": float("inf"),
             "path_cpu": float("inf")}
@@ -160,9 +173,11 @@ def main() -> None:
             print(f"  one wear step, jendel, creep forces {creep_forces:6s}: wall {wall:6.3f} s, "
                   f"CPU {cpu:6.3f} s")
         return
-    for case_file, label in (("two_sections.yaml", "two sections (R500 + R1000)"),
-                             ("network.yaml", "network (7 sections)")):
-        serial, parallel, serial_cpu, path_cpu, same = sections_step(case_file)
+    for case_file, worn, label in (
+            ("two_sections.yaml", False, "two sections (R500 + R1000)"),
+            ("network.yaml", False, "network (7 sections)"),
+            ("network.yaml", True, "network, profiles after 11 320 km")):
+        serial, parallel, serial_cpu, path_cpu, same = sections_step(case_file, worn)
         print(f"  {label}, one step: wall one process {serial:.3f} s, two {parallel:.3f} s, "
               f"speed-up {serial / parallel:.2f} (aim 1.7); CPU one process {serial_cpu:.3f} s, "
               f"critical path with two {path_cpu:.3f} s, speed-up on idle cores "

@@ -20,6 +20,7 @@ from wearsim.dynamics.model import (
     build_model,
     pack_contact,
 )
+from wearsim.dynamics.tables import PackedTable, pack_table
 from wearsim.dynamics.track import DesignLine, Irregularities, make_irregularities
 from wearsim.dynamics.vehicle import Vehicle, load_vehicle
 from wearsim.errors import InputError
@@ -216,12 +217,20 @@ def step_control(case: Case) -> StepControl | None:
 
 
 def packed_contact(case: Case, tables: Sequence[ContactTable],
-                   kp: Sequence[KPTable] | None = None) -> PackedContact:
+                   kp: Sequence[KPTable] | None = None, packs: dict | None = None
+                   ) -> PackedContact:
     """The contact tables of wheelsets 1..4 and their Kik-Piotrowski patches (``kp``, with
-    ``contact.normal: kp``) packed with the case's material, for :func:`model_from_case`."""
+    ``contact.normal: kp``) packed with the case's material, for :func:`model_from_case`;
+    ``packs`` the tables already packed (:func:`packed_table`), by ``id`` of the table."""
     c = case.contact
     return pack_contact(tables, c.youngs_modulus, c.poisson_ratio,
-                        kp if c.normal == "kp" else None)
+                        kp if c.normal == "kp" else None, packs=packs)
+
+
+def packed_table(case: Case, table: ContactTable) -> PackedTable:
+    """One contact table packed for the kernel with the case's material."""
+    c = case.contact
+    return pack_table(table, c.youngs_modulus, c.poisson_ratio)
 
 
 def model_from_case(case: Case, section: int = 0,

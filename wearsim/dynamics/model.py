@@ -267,12 +267,13 @@ class PackedContact(NamedTuple):
 
 
 def pack_contact(table: ContactTable | Sequence[ContactTable], youngs_modulus: float,
-                 poisson_ratio: float, kp: KPTable | Sequence[KPTable] | None = None
-                 ) -> PackedContact:
+                 poisson_ratio: float, kp: KPTable | Sequence[KPTable] | None = None,
+                 packs: dict | None = None) -> PackedContact:
     """Pack contact tables (one, or four: wheelsets 1..4) and their Kik-Piotrowski patches
     (None: Hertz contact) for :func:`build_model`; Young's modulus [Pa] and Poisson's ratio
-    give the Hertz constants and Kalker's coefficients at every table node."""
-    packed = pack_tables(table, youngs_modulus, poisson_ratio)
+    give the Hertz constants and Kalker's coefficients at every table node; ``packs`` as
+    :func:`wearsim.dynamics.tables.pack_tables`."""
+    packed = pack_tables(table, youngs_modulus, poisson_ratio, packs=packs)
     return PackedContact(table=packed, kp=no_kp() if kp is None
                          else _packed_kp(kp, packed, poisson_ratio))
 

@@ -150,16 +150,19 @@ def _kp_fields(t: KPTable, poisson_ratio: float) -> np.ndarray:
 
 
 def pack_tables(tables: ContactTable | Sequence[ContactTable], youngs_modulus: float,
-                poisson_ratio: float, carry: float = 0.5e-3) -> PackedTable:
+                poisson_ratio: float, carry: float = 0.5e-3,
+                packs: dict[int, PackedTable] | None = None) -> PackedTable:
     """Pack one table (used for all four wheelsets) or four (wheelsets 1..4, e.g. of worn
-    wheels); they must share the Δy grid. Slots are padded to the largest point count."""
+    wheels); they must share the Δy grid. Slots are padded to the largest point count.
+    ``packs``: tables already packed by :func:`pack_table` with this material, by the
+    ``id`` of the table (made elsewhere, e.g. in other processes)."""
     if isinstance(tables, ContactTable):
         tables = (tables,) * 4
     tables = tuple(tables)
     if len(tables) != 4:
         raise InputError(f"got {len(tables)} contact tables", field="tables",
                          expected="one table, or four (wheelsets 1..4)")
-    cache: dict[int, PackedTable] = {}
+    cache: dict[int, PackedTable] = dict(packs or {})
     packs = []
     for t in tables:
         if id(t) not in cache:

@@ -215,14 +215,19 @@ def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
     contact table: sections that share their tables (:func:`section_tables`) share it. With
     a ``pool`` the distinct Kik-Piotrowski tables are made in its processes at the same
     time (the same numbers)."""
-    from wearsim.case.translate import kp_tables, packed_contact
+    from wearsim.case.translate import kp_tables, packed_contact, packed_table
 
+    distinct: dict[int, tuple[ContactTable, Profile]] = {}
+    for own in tables.values():
+        for g in GROUPS:
+            distinct.setdefault(id(own[g]), (own[g], profiles[g]))
+    packs = None
+    if pool is not None and len(distinct) > 1:  # the kernel tables in the pool too
+        jobs = {key: pool.submit(packed_table, case, table)
+                for key, (table, _) in distinct.items()}
+        packs = {key: job.result() for key, job in jobs.items()}
     made: dict[int, KPTable] = {}
     if case.contact.normal == "kp":
-        distinct: dict[int, tuple[ContactTable, Profile]] = {}
-        for own in tables.values():
-            for g in GROUPS:
-                distinct.setdefault(id(own[g]), (own[g], profiles[g]))
         if pool is not None and len(distinct) > 1:
             jobs = {key: pool.submit(kp_tables, case, (table,), (wheel,))
                     for key, (table, wheel) in distinct.items()}
@@ -236,7 +241,8 @@ def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
         if id(own) not in shared:
             four = wheelset_tables(own)
             kp = tuple(made[id(t)] for t in four) if made else None
-            shared[id(own)] = SectionContact(kp=kp, packed=packed_contact(case, four, kp))
+            shared[id(own)] = SectionContact(kp=kp, packed=packed_contact(case, four, kp,
+                                                                          packs))
         out[k] = shared[id(own)]
     return out
 
