@@ -1,10 +1,12 @@
-"""The time loop: fixed-step Heun integration of the equations of motion (docs/methods.md §4).
+"""The time loop: Heun's integration of the equations of motion (docs/methods.md §4).
 
 Heun (explicit, 2nd order): k1 = f(t, x), k2 = f(t + h, x + h k1),
-x <- x + h (k1 + k2) / 2, compiled with numba so that the whole loop runs in compiled
-code (in chunks only when a progress display is asked for). After each step the wheels'
-timers stop the run on flange climbing (Y/Q above Nadal's limit) or loss of contact (a
-wheel unloaded) lasting longer than ``climb_distance`` of running, and on non-finite states.
+x <- x + h (k1 + k2) / 2, with fixed steps (:func:`heun_steps`) or with steps sized by
+their local error against the embedded Euler step (:func:`adaptive_steps`), compiled
+with numba so that the whole loop runs in compiled code (in chunks only when a progress
+display is asked for). After each step the wheels' timers stop the run on flange climbing
+(Y/Q above Nadal's limit) or loss of contact (a wheel unloaded) lasting longer than
+``climb_distance`` of running, and on non-finite states.
 """
 
 from __future__ import annotations

@@ -80,11 +80,12 @@ is F_y = F_eta cos(gamma) - sigma N sin(gamma), F_z = N cos(gamma) + sigma F_eta
 sin(gamma). Output ``Y`` is the lateral force from the rail on the wheel, + towards
 the track centre (so that a flange force gives Y > 0), ``Q`` the vertical one.
 
-Integration: fixed-step Heun (explicit, 2nd order), compiled with numba; the time
-loop runs inside compiled code (in chunks only when a progress display is asked for).
-Being explicit, the step must resolve the creep damping, which grows as 1/V: at
-150 km/h steps up to 1 ms converge (rigid track), at low speed they must be smaller
-(roughly h < V I_y / (f11 r0^2) for the spin of the wheelset, f11 = G c^2 C11). The run stops with
+Integration: Heun (explicit, 2nd order), compiled with numba; the time loop runs inside
+compiled code (in chunks only when a progress display is asked for). Being explicit, the
+step must resolve the creep damping, which grows as 1/V, and the flange's contact
+stiffness in two-point contact: with :class:`StepControl` the steps are sized by their
+local error (1.5 ms on new profiles at 150 km/h, near 0.12 ms on worn ones at 75 km/h),
+otherwise they are fixed (docs/methods.md §4). The run stops with
 :class:`wearsim.errors.PhysicsError` on divergence (non-finite states), wheelset
 displacement beyond the contact table (flange tip region), loss of contact (a
 wheel unloaded) or flange climbing (on the flange, Y/Q above Nadal's limit for the
@@ -104,7 +105,7 @@ The method in named, compiled stages:
 :mod:`~wearsim.dynamics.suspension` (suspension forces),
 :mod:`~wearsim.dynamics.wheel_rail` (contact per wheel: table, normal loads, creepages,
 creep forces), :mod:`~wearsim.dynamics.equations` (accelerations, the right-hand side) and
-:mod:`~wearsim.dynamics.integrate` (the Heun time loop). This module prepares the inputs
+:mod:`~wearsim.dynamics.integrate` (the time loop). This module prepares the inputs
 and runs them.
 """
 
