@@ -8,6 +8,7 @@ depth distributions on their rings, and the physical ordering of tangent, R1000 
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import signal
 import subprocess
@@ -383,3 +384,28 @@ def test_network_sections_go_to_the_pool_longest_first():
     step = wear_step(case, 1, profiles, pool=pool)
     assert pool.sections == order
     assert [r.section for r in step.sections] == list(range(len(case.track)))
+
+
+def test_sections_on_the_same_tables_share_their_kernel_tables():
+    """The network's sections place the wheelset alike, so they share one set of contact
+    tables (section_tables) and one packed kernel contact (step_contact), made once per
+    step; packed in a pool or here, the arrays are the same."""
+    from concurrent.futures import Future
+
+    from wearsim.study.runner import section_tables, step_contact
+
+    class InlinePool:
+        def submit(self, function, *args):
+            future = Future()
+            future.set_result(function(*args))
+            return future
+
+    case = load_case(CASES / "network.yaml", [])
+    profiles = initial_profiles(case)
+    profiles["inner"] = dataclasses.replace(profiles["inner"])  # a distinct object: two tables
+    tables = section_tables(case, profiles)
+    here, pooled = step_contact(case, tables, profiles), step_contact(case, tables, profiles,
+                                                                      InlinePool())
+    assert len({id(c) for c in here.values()}) == 1
+    for a, b in zip(here[0].packed.table, pooled[0].packed.table, strict=True):
+        assert np.array_equal(a, b)
