@@ -123,13 +123,8 @@ def group_tables(case: Case, profiles: dict[str, Profile], section: int,
     pair = None if rails is None else (rails["left"], rails["right"])
     first = {g: next(h for h in GROUPS if profiles[h] is profiles[g]) for g in GROUPS}
     own = [g for g in GROUPS if first[g] == g]
-    if pool is not None and len(own) > 1:
-        jobs = {g: pool.submit(geometry_table, case, (profiles[g], profiles[g]), section, pair)
-                for g in own}
-        built = {g: job.result() for g, job in jobs.items()}
-    else:
-        built = {g: geometry_table(case, wheels=(profiles[g], profiles[g]), section=section,
-                                   rails=pair) for g in own}
+    built = _each(pool, geometry_table, {g: (case, (profiles[g], profiles[g]), section, pair)
+                                          for g in own})
     return {g: built[first[g]] for g in GROUPS}
 
 
@@ -213,8 +208,8 @@ def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
                  ) -> dict[int, SectionContact]:
     """The :class:`SectionContact` of every section of a wear step, made once per distinct
     contact table: sections that share their tables (:func:`section_tables`) share it. With
-    a ``pool`` the distinct Kik-Piotrowski tables are made in its processes at the same
-    time (the same numbers)."""
+    a ``pool`` the distinct tables are packed (and their Kik-Piotrowski tables made) in its
+    processes at the same time (the same numbers)."""
     from wearsim.case.translate import kp_tables, packed_contact, packed_table
 
     distinct: dict[int, tuple[ContactTable, Profile]] = {}
@@ -222,19 +217,12 @@ def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
         for g in GROUPS:
             distinct.setdefault(id(own[g]), (own[g], profiles[g]))
     packs = None
-    if pool is not None and len(distinct) > 1:  # the kernel tables in the pool too
-        jobs = {key: pool.submit(packed_table, case, table)
-                for key, (table, _) in distinct.items()}
-        packs = {key: job.result() for key, job in jobs.items()}
+    if pool is not None and len(distinct) > 1:  # else packed below, as the sections need them
+        packs = _each(pool, packed_table, {k: (case, t) for k, (t, _) in distinct.items()})
     made: dict[int, KPTable] = {}
     if case.contact.normal == "kp":
-        if pool is not None and len(distinct) > 1:
-            jobs = {key: pool.submit(kp_tables, case, (table,), (wheel,))
-                    for key, (table, wheel) in distinct.items()}
-            made = {key: job.result()[0] for key, job in jobs.items()}
-        else:
-            made = {key: kp_tables(case, (table,), (wheel,))[0]
-                    for key, (table, wheel) in distinct.items()}
+        made = {k: v[0] for k, v in _each(pool, kp_tables, {
+            k: (case, (t,), (w,)) for k, (t, w) in distinct.items()}).items()}
     out: dict[int, SectionContact] = {}
     shared: dict[int, SectionContact] = {}
     for k, own in tables.items():
@@ -245,6 +233,15 @@ def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
                                                                           packs))
         out[k] = shared[id(own)]
     return out
+
+
+def _each(pool: Executor | None, function: Callable, arguments: dict) -> dict:
+    """``function(*args)`` for each key's arguments: in the pool's processes at the same time
+    when there is a pool and more than one, else here; the results by key."""
+    if pool is not None and len(arguments) > 1:
+        jobs = {key: pool.submit(function, *args) for key, args in arguments.items()}
+        return {key: job.result() for key, job in jobs.items()}
+    return {key: function(*args) for key, args in arguments.items()}
 
 
 def section_workers(case: Case) -> int:
