@@ -38,13 +38,14 @@ start = time.perf_counter()
 import wearsim.study.warmup as warmup
 marks = {"children": {}}
 folder = tempfile.mkdtemp()
-def timed_child(target, case):
+def timed_child(target, case, done):
     try:
         target(case)
     except Exception:
         pass
     with open(os.path.join(folder, target.__name__), "w") as f:
         f.write(str(time.process_time()))
+    done.set()
     os._exit(0)
 warmup._child = timed_child
 wait = warmup.wait_for_kernels

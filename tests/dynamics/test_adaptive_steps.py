@@ -47,10 +47,13 @@ def grooved():
 
 
 def test_adaptive_steps_follow_the_converged_solution_on_grooved_profiles(grooved):
-    """Fixed 0.5 ms steps overshoot the jump across the groove (Q 127 kN against the
-    converged 113 kN) and overestimate the outer wheels' wear by 8 % (185.0, 184.8 and
-    184.6 mm^3 with 0.0625, 0.125 and 0.25 ms); the controlled steps shorten there and give
-    the converged wear within 0.5 % (measured 0.02 %) and its peak load."""
+    """Fixed 0.5 ms steps overshoot the jump across the groove (Q 123–127 kN against the
+    converged 113 kN) and overestimate the outer wheels' wear (185.0, 184.8 and 184.6 mm^3
+    with 0.0625, 0.125 and 0.25 ms); the controlled steps shorten there and give the
+    converged wear within 0.5 % (measured 0.02 %) and its peak load. The fixed steps'
+    figures change with the last bits of the kernels (how they were compiled): 8 % to
+    117 % too much wear and 123 to 127 kN were seen, itself the mark of an unconverged
+    solution, so they are checked with a margin (5 %) that holds for all of them."""
     case, profiles, model, duration = grooved
     ref = simulate(model, duration, 1.25e-4, 0.01)
     converged = _outer_volume(case, profiles, ref)
@@ -59,7 +62,7 @@ def test_adaptive_steps_follow_the_converged_solution_on_grooved_profiles(groove
     assert _outer_volume(case, profiles, adaptive) == pytest.approx(converged, rel=5e-3)
     assert _outer_volume(case, profiles, fixed) > 1.05 * converged
     assert adaptive.Q.max() == pytest.approx(ref.Q.max(), rel=0.01)
-    assert fixed.Q.max() > 1.1 * ref.Q.max()
+    assert fixed.Q.max() > 1.05 * ref.Q.max()
 
 
 def test_adaptive_steps_on_new_profiles_are_closer_to_converged_than_fixed_ones():

@@ -86,6 +86,24 @@ def _store(hist, j, t, x, out):
 
 
 @nb.njit(cache=True)
+def _contacts(P, nf, info):
+    """Zeroed contact outputs of one evaluation: P slots per wheel, nf fields per point."""
+    return Contacts(np.zeros((4, 2, P, nf)), np.zeros((4, 2, 2)),
+                    np.zeros((4, 2), dtype=np.bool_), np.zeros((4, 2), dtype=np.bool_), info)
+
+
+@nb.njit(**NO_REFCOUNT)
+def _heun_update(x, h, k1, k2, info):
+    """x <- x + h (k1 + k2) / 2; False (info[0] = -1: divergence) at a non-finite state."""
+    for q in range(x.size):
+        x[q] += 0.5 * h * (k1[q] + k2[q])
+        if not math.isfinite(x[q]):
+            info[0] = -1
+            return False
+    return True
+
+
+@nb.njit(cache=True)
 def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0, info, npass):
     """Fixed-step Heun over steps step0 .. step0 + n_steps (x is advanced in place).
 
@@ -100,10 +118,8 @@ def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0,
     k2 = np.zeros(nx)
     xp = np.zeros(nx)
     P = inp.table.fields.shape[2]
-    out = Contacts(np.zeros((4, 2, P, hist.points.shape[4])), np.zeros((4, 2, 2)),
-                   np.zeros((4, 2), dtype=np.bool_), np.zeros((4, 2), dtype=np.bool_), info)
-    out2 = Contacts(np.zeros((4, 2, P, hist.points.shape[4])), np.zeros((4, 2, 2)),
-                    np.zeros((4, 2), dtype=np.bool_), np.zeros((4, 2), dtype=np.bool_), info)
+    out = _contacts(P, hist.points.shape[4], info)
+    out2 = _contacts(P, hist.points.shape[4], info)
     climb_time = inp.par.climb_distance / inp.par.speed
     j = j0
     for step in range(n_steps + 1):
@@ -128,11 +144,8 @@ def heun_steps(x, step0, n_steps, final, h, n_every, inp, mem, timers, hist, j0,
         st = rhs(t + h, xp, k2, inp, mem, out2, npass)
         if st != S_OK:
             return st, g, j
-        for q in range(nx):
-            x[q] += 0.5 * h * (k1[q] + k2[q])
-            if not math.isfinite(x[q]):
-                info[0] = -1
-                return S_DIVERGE, g, j
+        if not _heun_update(x, h, k1, k2, info):
+            return S_DIVERGE, g, j
     return S_OK, step0 + n_steps, j
 
 
@@ -167,17 +180,15 @@ def adaptive_steps(x, j0, j1, final, h_out, inp, mem, timers, hist, info, npass,
     and retried shorter; the next step's size is h (0.9 / err^(1/2)), within [h / 5, 2 h]
     and at most ``ctl[1]`` (no growth just after a rejection). Steps end on the output
     times. ``ctl`` = (step size carried between calls, largest step, accepted steps,
-    rejected steps). Returns (status, time, output index) as :func:`integrate_steps`."""
+    rejected steps). Returns (status, time, output index) as :func:`heun_steps`."""
     nx = x.size
     k1 = np.zeros(nx)
     k2 = np.zeros(nx)
     xp = np.zeros(nx)
     saved = Memory(np.zeros_like(mem.creep_ratio), np.zeros_like(mem.approach))
     P = inp.table.fields.shape[2]
-    out = Contacts(np.zeros((4, 2, P, hist.points.shape[4])), np.zeros((4, 2, 2)),
-                   np.zeros((4, 2), dtype=np.bool_), np.zeros((4, 2), dtype=np.bool_), info)
-    out2 = Contacts(np.zeros((4, 2, P, hist.points.shape[4])), np.zeros((4, 2, 2)),
-                    np.zeros((4, 2), dtype=np.bool_), np.zeros((4, 2), dtype=np.bool_), info)
+    out = _contacts(P, hist.points.shape[4], info)
+    out2 = _contacts(P, hist.points.shape[4], info)
     climb_time = inp.par.climb_distance / inp.par.speed
     h, h_max = ctl[0], ctl[1]
     for j in range(j0, j1 + 1):
@@ -215,11 +226,8 @@ def adaptive_steps(x, j0, j1, final, h_out, inp, mem, timers, hist, info, npass,
                                timers, hist.unloaded, j, info)
             if st != S_OK:
                 return st, t, j
-            for q in range(nx):
-                x[q] += 0.5 * hh * (k1[q] + k2[q])
-                if not math.isfinite(x[q]):
-                    info[0] = -1
-                    return S_DIVERGE, t, j
+            if not _heun_update(x, hh, k1, k2, info):
+                return S_DIVERGE, t, j
             ctl[2] += 1
             grow = 0.9 / math.sqrt(max(err, 1e-8))
             proposed = min(h_max, hh * min(1.0 if rejected else 2.0, max(0.2, grow)))

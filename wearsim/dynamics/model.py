@@ -539,8 +539,8 @@ def _simulate_adaptive(model, n_intervals, output_step, first_step, control, x, 
     j = 0
     while True:
         j1 = min(n_intervals, j + chunk)
-        st, t, jj = adaptive_steps(x, j, j1, j1 == n_intervals, float(output_step),
-                                   model.inputs, mem, timers, hist, info, 1, atol, ctl)
+        st, t, _ = adaptive_steps(x, j, j1, j1 == n_intervals, float(output_step),
+                                  model.inputs, mem, timers, hist, info, 1, atol, ctl)
         if st != S_OK:
             _raise(st, info, t, model)
         j = j1

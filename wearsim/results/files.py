@@ -188,8 +188,9 @@ def _hdf5_update(path: str | Path):
 def hdf5_output(path: str | Path, base: str | Path | None = None, **create: Any):
     """An HDF5 file built in memory and written to ``path`` atomically when the block ends.
 
-    ``base``: an existing HDF5 file to start from (its whole content is read), e.g. the
-    run file itself when a step is added. Nothing is written if the block raises.
+    ``base``: an existing HDF5 file to start from (its whole content is read); when it is
+    ``path`` itself (a step added to a run file) the file is changed in a copy beside it
+    instead (:func:`_hdf5_update`). Nothing is written if the block raises.
     ``create``: file-creation options of a new file (``h5py.File`` keywords, e.g. its
     free-space strategy).
     """

@@ -279,13 +279,13 @@ def write_step(f: h5py.File, step, case, histories: bool | None = None,
     """Write one completed wear step into the open run file ``f``.
 
     ``histories`` (default from ``run.keep_history``) says whether the step's time
-    histories are written; with ``keep_history: last`` those of the earlier steps are
-    removed.
+    histories are written; with ``keep_history: last`` writing them removes those of the
+    earlier steps (a run writes its last step's at its end, :func:`write_last_histories`).
     """
     keep = case.run.keep_history
     if histories is None:
         histories = keep != "none"
-    if keep == "last":
+    if keep == "last" and histories:  # only one step keeps its histories
         _drop_histories(f["steps"])
     group = f["steps"].create_group(step_name(step.index))
     _write_step(group, step, case, histories)

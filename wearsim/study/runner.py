@@ -191,18 +191,6 @@ def simulate_and_wear(case: Case, tables: dict[str, ContactTable], section: int,
     return sim, wear_of(case, sim, wheel_profiles(profiles), section=section, kp=contact.kp)
 
 
-def section_kp(case: Case, tables: dict[str, ContactTable], profiles: dict[str, Profile]
-               ) -> tuple[KPTable, ...] | None:
-    """The Kik-Piotrowski tables of wheelsets 1..4 (``contact.normal: kp``, else None) from
-    the wheel groups' contact tables and profiles."""
-    if case.contact.normal != "kp":
-        return None
-    from wearsim.case.translate import kp_tables
-
-    return kp_tables(case, wheelset_tables(tables),
-                     [profiles[group_of_wheelset(i)] for i in (1, 2, 3, 4)])
-
-
 def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
                  profiles: dict[str, Profile], pool: Executor | None = None
                  ) -> dict[int, SectionContact]:
