@@ -67,7 +67,7 @@ def test_quadric_overlap_gives_hertz(q, delta):
     """B/A from 0.05 (a wide tread patch) to 120 (a flange patch 20 times longer than
     wide), 20 strips: half-length, peak pressure and the approach of the load within 1.5 %,
     half-width (counted in whole loaded strips of 5-10 % of the width) within 6 %
-    (measured 1.1 %, 1.1 %, 1.0 % and 5.1 %)."""
+    (measured 1.2 %, 1.1 %, 1.0 % and 4.8 %)."""
     B, w, a, P, its = _quadric_strips(q, delta, 20)
     assert 0 < its < 40
     N = float(np.sum(0.5 * math.pi * P * a * w))
@@ -76,3 +76,34 @@ def test_quadric_overlap_gives_hertz(q, delta):
     assert P.max() == pytest.approx(float(hz.p0), rel=0.015)
     assert delta == pytest.approx(float(hz.approach), rel=0.015)
     assert 0.5 * w[P > 0.0].sum() == pytest.approx(float(hz.b), rel=0.06)
+
+
+def test_iteration_settles_on_every_position_of_a_table():
+    """S1002 on UIC60 1:40: at every other node of the contact table (Δy from -15 to
+    15 mm) and each of the tables' eight approaches, the contact problems and the
+    half-lengths of both passes settle. Before b ramped its edge strips in and before
+    overlapping spans were parted, 180 of these 2408 positions did not: the iteration
+    cycled between two sets of loaded strips (b jumping by a strip), or two spans widened
+    over the same ground made the contact problem singular (Δy = 4.9 mm)."""
+    from wearsim.contact.elastic_strips import wheel_strips_nb
+    from wearsim.contact.geometry import WheelsetOnTrack, contact_table, displacement_grid
+    from wearsim.contact.nonhertz import MIN_COS, WheelOverRail, _overlap_scan
+    from wearsim.profiles.profile import s1002, uic60
+
+    wheel, rail = s1002(), uic60()
+    setup = WheelsetOnTrack(rail_inclination=1 / 40)
+    table = contact_table((wheel, wheel), (rail, rail), setup, displacement_grid(dy_max=0.015))
+    over = WheelOverRail(wheel, rail, setup, 1)
+    args = (over.y_scan[0], over.scan_step, over.Z_scan, over.slope_scan, over.norm_scan,
+            setup.running_circle_half_distance)
+    unsettled, solved = [], 0
+    for k in range(0, table.dy.size, 2):
+        for w in (15e-6, 30e-6, 50e-6, 75e-6, 105e-6, 150e-6, 250e-6, 500e-6):
+            pose = (table.dy[k], table.roll[k], table.z_axle[k] + w, over.u0, over.h, over.zr)
+            o = _overlap_scan(*args, *pose, MIN_COS)
+            runs, _, _, _, settled = wheel_strips_nb(o, *args, *pose, E_STAR, 20)
+            solved += runs > 0
+            if not settled:
+                unsettled.append((round(table.dy[k] * 1e3, 2), w))
+    assert solved > 2000
+    assert unsettled == []

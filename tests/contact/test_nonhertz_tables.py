@@ -168,3 +168,40 @@ def test_worn_conformal_root_one_continuous_patch_through_the_tables(method):
     assert counts == [1] * ks.size
     assert np.max(np.abs(np.diff(y_rigid))) > 3e-3
     assert np.max(np.abs(np.diff(y_kp))) < 1e-3
+
+
+def test_right_wheel_table_is_the_left_one_mirrored(tables, monkeypatch):
+    """Like wheels on like rails: the right wheel's table, copied from the left one's with
+    the nodes reversed, is bit for bit the one its own patch searches give."""
+    import wearsim.contact.kp_tables as kp_tables
+
+    wheel, rail, setup, geo, kp = tables
+    assert kp_tables._mirrored(*kp.sides, kp.dy, kp.roll, kp.z_axle)
+    monkeypatch.setattr(kp_tables, "_mirrored", lambda *args: False)
+    own = kp_table(geo, (wheel, wheel), (rail, rail), youngs_modulus=E, poisson_ratio=NU,
+                   epsilon=kp.epsilon)
+    for name in ("normal_force", "vertical_force", "lateral_force", "patch", "wheel_force"):
+        assert np.array_equal(getattr(kp, name), getattr(own, name), equal_nan=True), name
+
+
+def test_unlike_wheels_are_tabulated_each_on_its_own():
+    """A worn right wheel: not mirrored, and its force at the root (Δy = 6 mm) is its own
+    patch search's (the left wheel's table would give the new wheel's)."""
+    import wearsim.contact.kp_tables as kp_tables
+
+    wheel, rail = s1002(), uic60()
+    setup = WheelsetOnTrack(rail_inclination=1 / 40)
+    worn = worn_root_wheel(wheel, rail, setup)
+    geo = contact_table((wheel, worn), (rail, rail), setup, displacement_grid(dy_max=0.0065))
+    kp = kp_table(geo, (wheel, worn), (rail, rail), youngs_modulus=E, poisson_ratio=NU,
+                  epsilon=ELASTIC_STRIPS)
+    assert not kp_tables._mirrored(*kp.sides, kp.dy, kp.roll, kp.z_axle)
+    k = _node(kp, 6e-3)
+    w = kp.approach[3]
+    direct = sum(p.Fn for p in wheel_patches(WheelOverRail(worn, rail, setup, 1), kp.dy[k],
+                                             geo.roll[k], geo.z_axle[k] + w, youngs_modulus=E,
+                                             poisson_ratio=NU, m=kp.m, n=kp.n,
+                                             epsilon=kp.epsilon))
+    assert kp.wheel_force[1, k, 3] == pytest.approx(direct, rel=1e-9)
+    mirror = kp.wheel_force[0, kp.dy.size - 1 - k, 3]
+    assert abs(mirror - direct) > 1e-3 * direct

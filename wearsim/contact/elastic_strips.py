@@ -22,6 +22,12 @@ rolling direction.
   patch's peak strip (``A = cos γ / (2 r)`` the rolling-direction relative curvature, ``b``
   the patch's half-width), ``c`` from Hertz's theory (1 for a wide patch, π/4 for a
   circle, towards 0 for a long one). Half-lengths and pressures are iterated together.
+- ``b`` is half the width of the loaded strips, each strip's width counted in full once
+  its peak pressure reaches a tenth of ``P_0`` and in proportion below (``_RAMP``): so
+  ``b`` is continuous in the loads. Counted in full at any load, an edge strip that
+  takes a vanishing load adds its whole width to ``b``, changes ``a_0`` by several per
+  cent and, on about 7 % of the positions of an S1002/UIC60 table (many of them on the
+  flange), the iteration cycled between two sets of loaded strips instead of settling.
 
 On a quadric gap this is Hertz's ellipse up to the strips' discretisation; where the
 overlap is flat or has two lobes (conformal contact), the lateral solve spreads the patch
@@ -54,7 +60,7 @@ from wearsim.contact.nonhertz import (
 )
 
 __all__ = ["ELASTIC_STRIPS", "elastic_patches_nb", "half_length_ratio", "hertz_length_factor",
-           "strip_potential"]
+           "strip_potential", "wheel_strips_nb"]
 
 # the ε of wearsim.contact.patch_search.patches_nb that selects the elastic strips
 ELASTIC_STRIPS = 0.0
@@ -67,6 +73,7 @@ _TOL_FIRST = 1e-2    # the same for the first pass, which only finds the loaded 
 # about -0.5 of the last change, which 2/3 of a step cancels; long patches converge
 # monotonically (+0.25) and still take half of their error away per iteration
 _RELAX = 2.0 / 3.0
+_RAMP = 0.1          # a strip counts in b in full from this fraction of P_0 (docstring)
 _FREE = 0.2          # trial half-length of an unloaded strip, a fraction of its patch's a_0
 
 
@@ -338,12 +345,13 @@ def _half_lengths(P, w, A, group, groups, e_star, a):
     for g in range(groups):
         jc, p0, b = -1, 0.0, 0.0
         for j in range(P.size):
-            if group[j] == g and P[j] > 0.0:
-                b += 0.5 * w[j]
-                if P[j] > p0:
-                    jc, p0 = j, P[j]
+            if group[j] == g and P[j] > p0:
+                jc, p0 = j, P[j]
         if jc < 0:  # an unloaded group keeps its trial lengths (no column of K is zero)
             continue
+        for j in range(P.size):
+            if group[j] == g and P[j] > 0.0:
+                b += 0.5 * w[j] * min(P[j] / (_RAMP * p0), 1.0)
         a0 = b * _ratio_of_q(p0 / (A[jc] * e_star * b))
         for j in range(P.size):
             if group[j] == g:
@@ -358,7 +366,8 @@ def _half_lengths(P, w, A, group, groups, e_star, a):
 def _solve_strips(s, w, o, A, group, groups, e_star, a, P, tol):
     """Pressures ``P`` and half-lengths ``a`` (start values in ``a``) of coupled strips,
     until the half-lengths change by less than ``tol`` (relative to their patch's a_0);
-    returns the iterations taken, -1 if a contact problem did not settle."""
+    returns the iterations taken, ``_ITERATIONS + 1`` if they did not converge in
+    ``_ITERATIONS``, -1 if a contact problem did not settle."""
     M = s.size
     K = np.empty((M, M))
     edges = _edges(s, w)
@@ -374,7 +383,7 @@ def _solve_strips(s, w, o, A, group, groups, e_star, a, P, tol):
         for j in range(M):  # relaxed (module docstring, _RELAX)
             if P[j] > 0.0 and old[j] > 0.0:
                 a[j] = old[j] + _RELAX * (a[j] - old[j])
-    return _ITERATIONS
+    return _ITERATIONS + 1
 
 
 # --------------------------------------------------------------------------------------
@@ -491,6 +500,19 @@ def _loaded_runs(f, P, m, runs, lo, hi, lo2, hi2, region):
 
 
 @nb.njit(cache=True)
+def _part_overlapping(runs, lo2, hi2, region):
+    """Part spans of one region whose edges (extrapolated or widened) overlap at the middle
+    of the overlap: two sets of strips over the same ground make the contact problem
+    singular. The spans stay two patches, each with its own half-length a_0 (one a_0 for
+    two lobes would give the lesser lobe too short a patch). Spans come in order along
+    the profile."""
+    for r in range(1, runs):
+        if region[r] == region[r - 1] and lo2[r] < hi2[r - 1]:
+            mid = 0.5 * (lo2[r] + hi2[r - 1])
+            hi2[r - 1], lo2[r] = mid, mid
+
+
+@nb.njit(cache=True)
 def _widen_clipped(P, m, runs, lo2, hi2, region, lo, hi):
     """Widen by two strips each run whose end strip carries load short of its region's
     edge (the contact goes on beyond it); returns whether any was."""
@@ -575,43 +597,62 @@ def _store_patch(f, a, P, j0, m, yw0, hw, Zw, rail_frame, out, st):
 
 
 @nb.njit(cache=True)
+def wheel_strips_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, e_star, m):
+    """The solved strips of one wheel in one position (arguments as
+    :func:`elastic_patches_nb`): a first pass with ``max(8, m/2)`` strips per region of
+    overlap finds the loaded spans; a second with ``m`` strips on each span solves them
+    together, widened while a span's end strip carries load.
+
+    Returns the number of spans, the strips ``f`` (:func:`_place`'s rows), half-lengths
+    ``a`` [m] and peak pressures ``P`` [Pa] (span r in columns r m .. r m + m - 1), and
+    whether every pass settled (False: a contact problem did not, or the half-lengths did
+    not converge in ``_ITERATIONS``; the last iterate is kept).
+    """
+    geo = (yw0, hw, Zw, Sw, b0, dys, phis, zc, u0, h, zr)
+    arc = _arc(Nw, hw)
+    lo, hi = np.empty(MAX_REGIONS), np.empty(MAX_REGIONS)
+    M = MAX_REGIONS * m
+    f2, a2, P2 = np.zeros((10, M)), np.zeros(M), np.zeros(M)
+    runs = _regions(over, yw0, hw, lo, hi)
+    if runs == 0:
+        return 0, f2, a2, P2, True
+    m1 = max(8, m // 2)  # the first pass only finds the loaded spans
+    f, a, P = np.zeros((10, M)), np.zeros(M), np.zeros(M)
+    _place(lo, hi, runs, m1, geo, arc, f)
+    done = _pass(runs, m1, e_star, f, a, P, _TOL_FIRST)
+    settled = 0 < done <= _ITERATIONS
+    lo2, hi2 = np.empty(MAX_PATCHES), np.empty(MAX_PATCHES)
+    region = np.empty(MAX_PATCHES, np.int64)
+    runs2 = _loaded_runs(f, P, m1, runs, lo, hi, lo2, hi2, region)
+    _part_overlapping(runs2, lo2, hi2, region)
+    last = True
+    for t in range(4 if runs2 > 0 else 0):  # again, wider, while a span reaches its end
+        _place(lo2, hi2, runs2, m, geo, arc, f2)
+        a2[:runs2 * m] = np.interp(f2[0, :runs2 * m], f[0, :runs * m1], a[:runs * m1])
+        done = _pass(runs2, m, e_star, f2, a2, P2, _TOL)
+        last = 0 < done <= _ITERATIONS
+        if t == 3 or not _widen_clipped(P2, m, runs2, lo2, hi2, region, lo, hi):
+            break
+        _part_overlapping(runs2, lo2, hi2, region)
+    return runs2, f2, a2, P2, settled and last
+
+
+@nb.njit(cache=True)
 def elastic_patches_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, rail_frame,
                        e_star, m, out, strips):
     """The elastic-strip patches of one wheel in one position (module docstring).
 
     ``over``: the rigid normal overlap at the wheel samples
     (:func:`wearsim.contact.nonhertz._overlap_scan`); the other arguments as
-    :func:`wearsim.contact.nonhertz._patches_nb` takes them. A first pass
-    with ``m`` strips per region of overlap finds the loaded spans; a second with ``m``
-    strips on each span (widened by a strip) solves them together. Fills ``out[p, P_*]``
-    and ``strips[p, S_*, :m]``; returns the number of patches (at most MAX_PATCHES).
+    :func:`wearsim.contact.nonhertz._patches_nb` takes them. The strips are those of
+    :func:`wheel_strips_nb`, ``m`` per patch. Fills ``out[p, P_*]`` and
+    ``strips[p, S_*, :m]``; returns the number of patches (at most MAX_PATCHES).
     """
-    geo = (yw0, hw, Zw, Sw, b0, dys, phis, zc, u0, h, zr)
-    arc = _arc(Nw, hw)
-    lo, hi = np.empty(MAX_REGIONS), np.empty(MAX_REGIONS)
-    runs = _regions(over, yw0, hw, lo, hi)
-    if runs == 0:
-        return 0
-    M = MAX_REGIONS * m
-    m1 = max(8, m // 2)  # the first pass only finds the loaded spans
-    f, a, P = np.zeros((10, M)), np.zeros(M), np.zeros(M)
-    _place(lo, hi, runs, m1, geo, arc, f)
-    _pass(runs, m1, e_star, f, a, P, _TOL_FIRST)
-    lo2, hi2 = np.empty(MAX_PATCHES), np.empty(MAX_PATCHES)
-    region = np.empty(MAX_PATCHES, np.int64)
-    runs2 = _loaded_runs(f, P, m1, runs, lo, hi, lo2, hi2, region)
-    if runs2 == 0:
-        return 0
-    f2, a2, P2 = np.zeros((10, M)), np.zeros(M), np.zeros(M)
-    for _ in range(4):  # again, wider, while a patch reaches the end of its strips
-        _place(lo2, hi2, runs2, m, geo, arc, f2)
-        a2[:runs2 * m] = np.interp(f2[0, :runs2 * m], f[0, :runs * m1], a[:runs * m1])
-        _pass(runs2, m, e_star, f2, a2, P2, _TOL)
-        if not _widen_clipped(P2, m, runs2, lo2, hi2, region, lo, hi):
-            break
+    runs, f, a, P, _ = wheel_strips_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h,
+                                       zr, e_star, m)
     count = 0
-    for r in range(runs2):
-        if _store_patch(f2, a2, P2, r * m, m, yw0, hw, Zw, rail_frame, out[count],
+    for r in range(runs):
+        if _store_patch(f, a, P, r * m, m, yw0, hw, Zw, rail_frame, out[count],
                         strips[count]):
             count += 1
     return count

@@ -191,6 +191,25 @@ def _side_table_nb(yw0, hw, Zw, Sw, Nw, b0, sigma, dy, roll, z_axle, u0, h, zr, 
                     patch_out[p, k, lv, G_AREA] += out[c, P_AREA]
 
 
+def _mirrored(left: KPSide, right: KPSide, dy: np.ndarray, roll: np.ndarray,
+              z_axle: np.ndarray) -> bool:
+    """Whether the right wheel's table is the left one's with the nodes in reverse order.
+
+    So it is, to the last bit, when both wheels and both rails are the same profile, the
+    rigid poses are mirror images (dy and roll odd, the axle height even over the nodes) and
+    so are the slots: the right wheel at node k then takes the very inputs of the left wheel
+    at node K-1-k (``σ dy``, ``σ φ``), and half the table's cost is saved.
+    """
+    same = (left.y0 == right.y0 and left.step == right.step and left.u0 == right.u0
+            and left.h == right.h and left.sigma == -right.sigma)
+    arrays = ((left.Z, right.Z), (left.slope, right.slope), (left.norm, right.norm),
+              (left.zr, right.zr), (left.rail_frame, right.rail_frame),
+              (left.y_slot[:, ::-1], right.y_slot), (left.sep_slot[:, ::-1], right.sep_slot),
+              (dy, -dy[::-1]), (roll, -roll[::-1]), (z_axle, z_axle[::-1]))
+    return same and all(a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+                        for a, b in arrays)
+
+
 def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
              rails: tuple[Profile, Profile], *, youngs_modulus: float, poisson_ratio: float,
              approach: np.ndarray | None = None, m: int = 20, n: int = 20,
@@ -233,6 +252,10 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
                                                  np.nan)),
             sep_slot=np.ascontiguousarray(np.nan_to_num(table.separation[side], nan=1.0)))
         sides.append(ks)
+        if side == 1 and _mirrored(sides[0], ks, dy, roll, z_axle):
+            for out in (fn, fz, fy, patch):  # the left wheel's table, node order reversed
+                out[1] = out[0][:, ::-1]
+            continue
         a = ks.args()
         _side_table_nb(*a[:5], b0, a[5], dy, roll, z_axle, *a[6:], approach, epsilon, e_star,
                        m, n, MIN_COS, fn[side], fz[side], fy[side], patch[side])
