@@ -205,3 +205,41 @@ def test_unlike_wheels_are_tabulated_each_on_its_own():
     assert kp.wheel_force[1, k, 3] == pytest.approx(direct, rel=1e-9)
     mirror = kp.wheel_force[0, kp.dy.size - 1 - k, 3]
     assert abs(mirror - direct) > 1e-3 * direct
+
+
+def _ridged_wheel():
+    """S1002 with its tread ground into lands: grooves 1.5 mm wide and 100 µm deep every
+    4 mm from -20 to 25 mm, so that a wheel pressed 105 µm into its rail touches in five
+    to seven places."""
+    from wearsim.profiles.profile import Profile
+
+    wheel = s1002()
+    y = wheel.y
+    phase = np.mod(y + 0.020, 4e-3)
+    groove = (y > -0.020) & (y < 0.025) & (phase < 1.5e-3)
+    depth = np.where(groove, 100e-6 * np.sin(np.pi * phase / 1.5e-3) ** 2, 0.0)
+    return Profile("wheel", y, wheel.z - depth, name="S1002 with a grooved tread")
+
+
+def test_a_wheel_touching_in_many_places_keeps_all_its_load():
+    """Five and more separate patches on one wheel: none is dropped, so the wheel's normal
+    force rises with the approach at every node (with at most four patches kept, a worn
+    network wheel's force fell from 64 to 56 kN between two approaches, and the dynamics
+    lost the wheel's contact)."""
+    from wearsim.contact.elastic_strips import wheel_strips_nb
+    from wearsim.contact.nonhertz import MIN_COS, _overlap_scan
+
+    wheel, rail = _ridged_wheel(), uic60()
+    setup = WheelsetOnTrack(rail_inclination=1 / 40)
+    geo = contact_table((wheel, wheel), (rail, rail), setup, displacement_grid(dy_max=0.003))
+    kp = kp_table(geo, (wheel, wheel), (rail, rail), youngs_modulus=E, poisson_ratio=NU,
+                  epsilon=ELASTIC_STRIPS)
+    assert np.all(np.diff(kp.wheel_force, axis=-1) > 0.0)
+    over = WheelOverRail(wheel, rail, setup, 1)
+    args = (over.y_scan[0], over.scan_step, over.Z_scan, over.slope_scan, over.norm_scan,
+            setup.running_circle_half_distance)
+    k = _node(kp, 0.0)
+    pose = (kp.dy[k], kp.roll[k], kp.z_axle[k] + kp.approach[4], over.u0, over.h, over.zr)
+    spans = wheel_strips_nb(_overlap_scan(*args, *pose, MIN_COS), *args, *pose, kp.e_star,
+                            kp.m)[0]
+    assert spans >= 5

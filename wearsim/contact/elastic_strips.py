@@ -411,11 +411,13 @@ def _arc_at(yq, yw0, hw, arc):
 @nb.njit(cache=True)
 def _regions(over, yw0, hw, lo, hi):
     """Wheel-coordinate bounds of the connected regions of rigid overlap (o > 0), zero
-    crossings interpolated; returns their number (at most MAX_REGIONS)."""
+    crossings interpolated; returns their number. Beyond MAX_REGIONS the last region is
+    stretched over the rest (its strips between them do not penetrate and stay unloaded):
+    no overlap is dropped."""
     N = over.size
     count = 0
     i = 0
-    while i < N and count < MAX_REGIONS:
+    while i < N:
         if over[i] <= 0.0:
             i += 1
             continue
@@ -423,9 +425,13 @@ def _regions(over, yw0, hw, lo, hi):
         while i < N and over[i] > 0.0:
             i += 1
         i1 = i - 1
+        right = yw0 + i1 * hw + (hw * over[i1] / (over[i1] - over[i1 + 1])
+                                 if i1 < N - 1 else 0.0)
+        if count == MAX_REGIONS:
+            hi[count - 1] = right
+            continue
         lo[count] = yw0 + i0 * hw - (hw * over[i0] / (over[i0] - over[i0 - 1]) if i0 > 0 else 0.0)
-        hi[count] = yw0 + i1 * hw + (hw * over[i1] / (over[i1] - over[i1 + 1])
-                                     if i1 < N - 1 else 0.0)
+        hi[count] = right
         count += 1
     return count
 
@@ -473,11 +479,12 @@ def _edge(y_last, p_last, y_inner, p_inner, dq):
 def _loaded_runs(f, P, m, runs, lo, hi, lo2, hi2, region):
     """Each connected span of loaded strips of a pass, its edges where the pressure falls
     to zero (:func:`_edge`), within its region: the runs of the next pass (to ``lo2,
-    hi2``); returns their number."""
+    hi2``); returns their number. Beyond MAX_PATCHES the last span is stretched over the
+    rest: no loaded strip is dropped."""
     count = 0
     M = runs * m
     j = 0
-    while j < M and count < MAX_PATCHES:
+    while j < M:
         if P[j] <= 0.0:
             j += 1
             continue
@@ -492,6 +499,9 @@ def _loaded_runs(f, P, m, runs, lo, hi, lo2, hi2, region):
             right = _edge(f[0, j1], P[j1], f[0, j1 - 1], P[j1 - 1], dq)
         else:
             left, right = f[0, j0] - 1.25 * dq, f[0, j1] + 1.25 * dq
+        if count == MAX_PATCHES:
+            hi2[count - 1] = min(right, hi[r])
+            continue
         lo2[count] = max(left, lo[r])
         hi2[count] = min(right, hi[r])
         region[count] = r

@@ -299,7 +299,9 @@ def strip_fastsim_cells_nb(y, width, half_length, pressure, mu, L1, L2, L3, cree
 # Patches of one wheel (compiled)
 # --------------------------------------------------------------------------------------
 
-MAX_PATCHES = 4
+# patches of one wheel: a worn wheel, pressed into its rail by the tables' deeper
+# approaches, can touch in five places (tread bands, the root, a grooved flange face)
+MAX_PATCHES = 8
 # scalar fields of a patch in the kernel's output
 (P_FN, P_PEN, P_YW, P_YR, P_U, P_ANG, P_RAD, P_HL, P_HW, P_AREA, P_PMAX, P_FZ,
  P_FY) = range(13)
