@@ -81,10 +81,11 @@ def test_quadric_overlap_gives_hertz(q, delta):
 def test_iteration_settles_on_every_position_of_a_table():
     """S1002 on UIC60 1:40: at every other node of the contact table (Δy from -15 to
     15 mm) and each of the tables' eight approaches, the contact problems and the
-    half-lengths of both passes settle. Before b ramped its edge strips in and before
-    overlapping spans were parted, 180 of these 2408 positions did not: the iteration
-    cycled between two sets of loaded strips (b jumping by a strip), or two spans widened
-    over the same ground made the contact problem singular (Δy = 4.9 mm)."""
+    half-lengths of both passes settle. Before b ramped its edge strips in, 180 of the
+    2408 like positions of the network case's table did not (the iteration cycled between
+    two sets of loaded strips, b jumping by a strip); before overlapping spans were parted,
+    two spans widened over the same ground made the contact problem singular here at
+    Δy = 4.9 mm."""
     from wearsim.contact.elastic_strips import wheel_strips_nb
     from wearsim.contact.geometry import WheelsetOnTrack, contact_table, displacement_grid
     from wearsim.contact.nonhertz import MIN_COS, WheelOverRail, _overlap_scan
