@@ -286,6 +286,31 @@ def test_step_without_wear_cannot_be_scaled_to_a_depth():
         step_choice(case.run, 280.0, y, none, initial_profiles(case))
 
 
+def test_a_physics_failure_leaves_the_completed_steps_and_says_why(tmp_path, monkeypatch):
+    """A run whose second step fails on its physics keeps its first step, and its run end
+    names the failure and the distance reached (the message is the failing step's own)."""
+    import wearsim.study.runner as runner
+    from wearsim.errors import PhysicsError
+    from wearsim.results.runfile import read_run_end, step_distances
+
+    def failing(case, index, *args, **kwargs):
+        if index == 2:
+            raise PhysicsError("loss of wheel-rail contact", time=1.5, position=42.0,
+                               wheel="111r")
+        return wear_step(case, index, *args, **kwargs)
+
+    monkeypatch.setattr(runner, "wear_step", failing)
+    case = load_case(CASES / "tangent.yaml", ["run.steps=3"])
+    with pytest.raises(PhysicsError, match=r"wheel 111r \(after 0\.3 km\)"):
+        run_case(case, tmp_path / "f.h5")
+    assert completed_steps(tmp_path / "f.h5") == [1]
+    end = read_run_end(tmp_path / "f.h5")
+    assert end["stopped_by"] == ("physics failure in step 2: loss of wheel-rail contact, "
+                                 "t = 1.5000 s, s = 42.000 m, wheel 111r")
+    assert end["distance"] == pytest.approx(step_distances(tmp_path / "f.h5")[0])
+    assert np.isnan(end["reprofiling_distance"]) and not end["limit"]
+
+
 def _history_names(path):
     with h5py.File(path) as f:
         return {k: sorted(n for n in g if n.startswith("history")) for k, g in f["steps"].items()}

@@ -476,6 +476,9 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
             except PhysicsError as exc:  # say how far the run got
                 failure = PhysicsError(f"{exc} (after {distance / 1e3:.1f} km)")
                 failure.time, failure.position, failure.wheel = exc.time, exc.position, exc.wheel
+                if end is not None:
+                    end.update(stopped_by=f"physics failure in step {index}: {exc}",
+                               distance=distance, limits=limits, crossing=None)
                 raise failure from None
             yield step, time.perf_counter() - t0
             profiles, tables = step.profiles_after, step.tables_after
@@ -554,6 +557,10 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
             last = step
             if report is not None:
                 report(step, seconds)
+    except PhysicsError:
+        if path.exists():  # the file says why its steps end where they do
+            write_run_end(path, end["stopped_by"], end["distance"], end["limits"], None)
+        raise
     finally:
         if last is not None and case.run.keep_history == "last":
             from wearsim.results.runfile import write_last_histories

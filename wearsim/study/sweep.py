@@ -313,7 +313,9 @@ def _stopped_early(path: str | Path) -> bool:
         end = read_run_end(path) if Path(path).exists() else None
     except (OSError, KeyError):
         return False
-    return end is not None and end["stopped_by"] != "run.steps"
+    # a run that failed on its physics is run again, as one without a run end
+    return end is not None and end["stopped_by"] != "run.steps" and not end[
+        "stopped_by"].startswith("physics failure")
 
 
 def run_sweep(sweep: Sweep, directory: str | Path, *, workers: int = 1,
