@@ -108,3 +108,37 @@ def test_iteration_settles_on_every_position_of_a_table():
                 unsettled.append((round(table.dy[k] * 1e3, 2), w))
     assert solved > 2000
     assert unsettled == []
+
+
+def test_a_table_counts_the_positions_that_did_not_settle():
+    """On the outer profile of a long network run (tests/data/profiles, an input written by
+    wearsim, not a reference) a few of a table's positions do not settle; the table's count
+    is the one a separate pass over the same positions finds with the solver's own flag
+    (the right wheel's, doubled: like wheels on like rails mirror it)."""
+    from reference_data import DATA
+
+    from wearsim.contact.elastic_strips import wheel_strips_nb
+    from wearsim.contact.geometry import WheelsetOnTrack, contact_table, displacement_grid
+    from wearsim.contact.kp_tables import kp_table
+    from wearsim.contact.nonhertz import MIN_COS, WheelOverRail, _overlap_scan
+    from wearsim.contact.patch_search import ELASTIC_STRIPS
+    from wearsim.profiles.files import read_profile
+    from wearsim.profiles.profile import uic60
+
+    wheel = read_profile(DATA / "profiles" / "s1002_worn_network_elastic_11291km_outer.csv",
+                         "wheel")
+    rail, setup = uic60(), WheelsetOnTrack(rail_inclination=1 / 40)
+    table = contact_table((wheel, wheel), (rail, rail), setup, displacement_grid(dy_max=0.015))
+    kp = kp_table(table, (wheel, wheel), (rail, rail), youngs_modulus=E, poisson_ratio=NU,
+                  epsilon=ELASTIC_STRIPS)
+    over = WheelOverRail(wheel, rail, setup, 1)
+    args = (over.y_scan[0], over.scan_step, over.Z_scan, over.slope_scan, over.norm_scan,
+            setup.running_circle_half_distance)
+    recount = 0
+    for k in range(table.dy.size):
+        for w in kp.approach:
+            pose = (table.dy[k], table.roll[k], table.z_axle[k] + w, over.u0, over.h, over.zr)
+            o = _overlap_scan(*args, *pose, MIN_COS)
+            recount += not wheel_strips_nb(o, *args, *pose, kp.e_star, kp.m)[4]
+    assert kp.positions == 2 * table.dy.size * 8
+    assert recount > 0 and kp.unsettled == 2 * recount

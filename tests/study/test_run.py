@@ -107,7 +107,12 @@ def test_run_with_non_hertzian_contact_writes_its_steps(tmp_path, normal):
         step = f["steps/0002/wear"]
         assert step.attrs["pressure"] == "kp"
         outer = float(step.attrs["volume_outer"])
+        # the two groups' tables (outer and inner wheelsets), both wheels, every node and
+        # approach; none unsettled on profiles this new (tests/contact/test_elastic_strips.py)
+        positions = int(f["steps/0002"].attrs["contact_positions"])
+        unsettled = int(f["steps/0002"].attrs["contact_unsettled"])
     assert outer > 1e-8  # m³ per wheel
+    assert positions > 0 and positions % 16 == 0 and unsettled == 0
 
 
 @pytest.fixture(scope="module")

@@ -649,17 +649,20 @@ def wheel_strips_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, e_s
 
 @nb.njit(cache=True)
 def elastic_patches_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, rail_frame,
-                       e_star, m, out, strips):
+                       e_star, m, out, strips, unsettled):
     """The elastic-strip patches of one wheel in one position (module docstring).
 
     ``over``: the rigid normal overlap at the wheel samples
     (:func:`wearsim.contact.nonhertz._overlap_scan`); the other arguments as
     :func:`wearsim.contact.nonhertz._patches_nb` takes them. The strips are those of
     :func:`wheel_strips_nb`, ``m`` per patch. Fills ``out[p, P_*]`` and
-    ``strips[p, S_*, :m]``; returns the number of patches (at most MAX_PATCHES).
+    ``strips[p, S_*, :m]``; returns the number of patches (at most MAX_PATCHES). Adds 1 to
+    ``unsettled[0]`` if the strips did not settle (:func:`wheel_strips_nb`).
     """
-    runs, f, a, P, _ = wheel_strips_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h,
-                                       zr, e_star, m)
+    runs, f, a, P, settled = wheel_strips_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0,
+                                             h, zr, e_star, m)
+    if not settled:
+        unsettled[0] += 1
     count = 0
     for r in range(runs):
         if _store_patch(f, a, P, r * m, m, yw0, hw, Zw, rail_frame, out[count],

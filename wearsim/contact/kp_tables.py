@@ -120,7 +120,9 @@ class KPTable:
     ``roll``, ``z_axle`` (K,) the rigid pose of the geometry table [rad, m]; ``sides`` the
     two wheels (:class:`KPSide`) and ``epsilon``, ``e_star`` [Pa], ``m``, ``n``,
     ``running_circle_half_distance`` [m] to rebuild any patch (:func:`kp_patches_nb`);
-    ``build_time`` the wall time of :func:`kp_table` [s].
+    ``build_time`` the wall time of :func:`kp_table` [s]; ``unsettled`` the positions (of
+    the ``2 K L``, both wheels) whose elastic-strip problem did not settle, kept with their
+    last iterate (0 for Kik-Piotrowski's patches, which take no iteration).
     """
 
     dy: np.ndarray
@@ -139,6 +141,12 @@ class KPTable:
     n: int
     running_circle_half_distance: float
     build_time: float
+    unsettled: int = 0
+
+    @property
+    def positions(self) -> int:
+        """The table's positions: both wheels, every node and approach."""
+        return 2 * self.dy.size * self.approach.size
 
 
 @nb.njit(cache=True)
@@ -168,9 +176,10 @@ def _assign(out, strips, count, y_slot, sep_slot, m):
 @nb.njit(cache=True)
 def _side_table_nb(yw0, hw, Zw, Sw, Nw, b0, sigma, dy, roll, z_axle, u0, h, zr, rail_frame,
                    y_slot, sep_slot, approach, epsilon, e_star, m, n, min_cos,
-                   fn_out, fz_out, fy_out, patch_out):
+                   fn_out, fz_out, fy_out, patch_out, unsettled):
     """Fill one side's (P, K, L) normal, vertical and lateral forces and the slots' patch
-    fields (P, K, L, G) (module docstring)."""
+    fields (P, K, L, G) (module docstring); counts in ``unsettled[0]`` the positions whose
+    elastic-strip problem did not settle."""
     out = np.zeros((MAX_PATCHES, 13))
     strips = np.zeros((MAX_PATCHES, 9, m))
     for k in range(dy.size):
@@ -178,7 +187,7 @@ def _side_table_nb(yw0, hw, Zw, Sw, Nw, b0, sigma, dy, roll, z_axle, u0, h, zr, 
             w = approach[lv]
             count = patches_nb(yw0, hw, Zw, Sw, Nw, b0, sigma * dy[k], sigma * roll[k],
                                z_axle[k] + w, u0, h, zr, rail_frame, epsilon, e_star,
-                               m, n, min_cos, out, strips)
+                               m, n, min_cos, out, strips, unsettled)
             slot = _assign(out, strips, count, y_slot[:, k], sep_slot[:, k], m)
             for c in range(count):
                 p = slot[c]
@@ -241,6 +250,7 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
     z_axle = np.ascontiguousarray(table.z_axle, float)
     dy = np.ascontiguousarray(table.dy, float)
     sides = []
+    unsettled = np.zeros((2, 1), np.int64)
     for side in (0, 1):
         over = WheelOverRail(wheels[side], rails[side], setup, side, scan_step=scan_step)
         ks = KPSide(
@@ -255,10 +265,12 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
         if side == 1 and _mirrored(sides[0], ks, dy, roll, z_axle):
             for out in (fn, fz, fy, patch):  # the left wheel's table, node order reversed
                 out[1] = out[0][:, ::-1]
+            unsettled[1] = unsettled[0]
             continue
         a = ks.args()
         _side_table_nb(*a[:5], b0, a[5], dy, roll, z_axle, *a[6:], approach, epsilon, e_star,
-                       m, n, MIN_COS, fn[side], fz[side], fy[side], patch[side])
+                       m, n, MIN_COS, fn[side], fz[side], fy[side], patch[side],
+                       unsettled[side])
     loaded = fn > 0.0
     weighted = patch[..., :G_AREA]
     weighted[loaded] /= fn[loaded][:, None]
@@ -271,7 +283,7 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
                    wheel_force=np.ascontiguousarray(fn.sum(axis=1)), roll=roll,
                    z_axle=z_axle, sides=(sides[0], sides[1]), epsilon=epsilon, e_star=e_star,
                    m=m, n=n, running_circle_half_distance=b0,
-                   build_time=time.perf_counter() - t0)
+                   build_time=time.perf_counter() - t0, unsettled=int(unsettled.sum()))
 
 
 @nb.njit(cache=True)
@@ -362,7 +374,8 @@ def kp_patches_nb(yw0, hw, Zw, Sw, Nw, sigma, u0, h, zr, rail_frame, y_slot, sep
     strips = np.zeros((MAX_PATCHES, 9, m))
     count = patches_nb(yw0, hw, Zw, Sw, Nw, b0, sigma * dy,
                        sigma * roll_k, z_k + w, u0, h, zr,
-                       rail_frame, epsilon, e_star, m, n, MIN_COS, res, strips)
+                       rail_frame, epsilon, e_star, m, n, MIN_COS, res, strips,
+                       np.zeros(1, np.int64))
     slots = _assign(res, strips, count, y_slot[:, kn], sep_slot[:, kn], m)
     carried = 0.0
     for c in range(count):

@@ -28,17 +28,18 @@ __all__ = ["ELASTIC_STRIPS", "EPSILON", "patches_nb", "wheel_patches"]
 
 @nb.njit(cache=True)
 def patches_nb(yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, rail_frame, epsilon, e_star,
-               m, n, min_cos, out, strips):
+               m, n, min_cos, out, strips, unsettled):
     """The non-Hertzian patches of one wheel in one position: Kik-Piotrowski's with
     penetration reduction factor ``epsilon`` in (0, 1)
     (:func:`wearsim.contact.nonhertz._patches_nb`, same arguments), the elastic strips for
-    ``epsilon = ELASTIC_STRIPS`` (0). Returns the number of patches."""
+    ``epsilon = ELASTIC_STRIPS`` (0). Returns the number of patches; an elastic-strip
+    problem that did not settle adds 1 to ``unsettled[0]`` (its last iterate is kept)."""
     if epsilon > 0.0:
         return _patches_nb(yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, rail_frame,
                            epsilon, e_star, m, n, min_cos, out, strips)
     over = _overlap_scan(yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, min_cos)
     return elastic_patches_nb(over, yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr,
-                              rail_frame, e_star, m, out, strips)
+                              rail_frame, e_star, m, out, strips, unsettled)
 
 
 def wheel_patches(wheel: WheelOverRail, dy: float, roll: float, z_axle: float, *,
@@ -60,5 +61,6 @@ def wheel_patches(wheel: WheelOverRail, dy: float, roll: float, z_axle: float, *
                        wheel.norm_scan,
                        wheel.setup.running_circle_half_distance, wheel.sigma * dy,
                        wheel.sigma * roll, z_axle, wheel.u0, wheel.h, wheel.zr,
-                       wheel.rail_frame, epsilon, e_star, m, n, MIN_COS, out, strips)
+                       wheel.rail_frame, epsilon, e_star, m, n, MIN_COS, out, strips,
+                       np.zeros(1, np.int64))
     return [_as_patch(out[p], strips[p]) for p in range(count)]

@@ -305,6 +305,9 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
     g.attrs["distance"] = step.distance
     g.attrs["scale"] = step.scale
     g.attrs["limited_by"] = getattr(step, "limited_by", "")  # what set the step distance
+    # positions of the step's non-Hertzian tables, and those that did not settle
+    g.attrs["contact_positions"] = getattr(step, "contact_positions", 0)
+    g.attrs["contact_unsettled"] = getattr(step, "contact_unsettled", 0)
     w = g.create_group("wear")
     w.attrs["model"] = step.sections[0].wear.model
     y = _scale(w, "y", step.y, "m",

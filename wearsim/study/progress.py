@@ -52,7 +52,17 @@ def step_line(case: Case, step, seconds: float) -> str:
             f"{step.volume['outer'] * 1e9:.1f} mm³, inner {step.volume['inner'] * 1e9:.1f} "
             f"mm³, deepest {deepest * 1e3:.4f} mm; outer Sh {m.sh * 1e3:.2f} "
             f"Sd {m.sd * 1e3:.2f} qR {m.qr * 1e3:.2f} mm; outer wear by region "
-            f"{region_shares(step.region_volume['outer'], case.wear.law)} [{seconds:.1f} s]")
+            f"{region_shares(step.region_volume['outer'], case.wear.law)}"
+            f"{_unsettled_text(step)} [{seconds:.1f} s]")
+
+
+def _unsettled_text(step) -> str:
+    """'; contact unsettled at 2 of 9616 table positions' when any did not settle."""
+    count = getattr(step, "contact_unsettled", 0)
+    if not count:
+        return ""
+    return (f"; contact unsettled at {count} of {step.contact_positions} table positions "
+            "(their last iterate kept)")
 
 
 def region_shares(region_volume, law: str = "archard") -> str:
