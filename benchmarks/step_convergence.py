@@ -1,4 +1,5 @@
-"""Convergence of the robust wear steps: the same prediction with the step measure halved.
+"""Convergence of the robust wear steps: the same prediction with the step measure halved,
+and its sensitivity to a step measure changed by a per cent.
 
 Run: ``python benchmarks/step_convergence.py [--case cases/r500.yaml] [--km 25,50,100]``
 runs the case twice with ``run.step_length: robust``, once with ``max_depth``,
@@ -7,8 +8,13 @@ runs the case twice with ``run.step_length: robust``, once with ``max_depth``,
 halved, each to ``--until-km`` (or the first EN 15313 limit), and prints Sd, Sh and qR
 of both groups at the chosen mileages (linear in running distance between steps), the
 relative change of the worn amount (32.5 mm - Sd etc.), and the mileage to the first
-limit where both runs reached one. ``--files A.h5 B.h5`` compares two existing runs
-(the coarse first) instead of running them.
+limit where both runs reached one. ``--perturb 0.01`` adds two runs with ``max_depth``
+(only) 1 % above and below the coarse one: where the prediction's spread between those
+is as large as the halving's change, the runs do not converge in the step but scatter
+with it. ``--files`` compares existing runs (coarse, fine, then the perturbed ones)
+instead of running them. The outer wheels' worn volume (per wheel, cumulative) and the
+count of steps whose outer wear is mostly severe (Jendel's k1 above half) are printed
+with the measures.
 """
 
 from __future__ import annotations
@@ -52,20 +58,74 @@ def first_below(distance: np.ndarray, values: np.ndarray, limit: float) -> float
     return math.nan
 
 
-def run_pair(case: Path, args) -> tuple[Path, Path]:
+def variants(args) -> list[tuple[str, float, float]]:
+    """(label, max_depth factor, factor of the other step measures) of each run."""
+    out = [("coarse", 1.0, 1.0), ("fine", 0.5, 0.5)]
+    if args.perturb > 0.0:
+        out += [(f"{100 * args.perturb:+g} %", 1.0 + args.perturb, 1.0),
+                (f"{-100 * args.perturb:+g} %", 1.0 - args.perturb, 1.0)]
+    return out
+
+
+def run_all(case: Path, args) -> list[Path]:
     from wearsim.case.schema import load_case
     from wearsim.study.runner import run_case
 
     paths = []
-    for h in (1, 2):
-        sets = ["run.step_length=robust", f"run.max_depth={args.max_depth / h}",
-                f"run.max_change={args.max_depth / h}", f"run.step_min={args.step_min / h}",
-                f"run.step_max={args.step_max / h}", "run.keep_history=none", "run.steps=2000",
+    for k, (_, depth, other) in enumerate(variants(args)):
+        sets = ["run.step_length=robust", f"run.max_depth={args.max_depth * depth}",
+                f"run.max_change={args.max_depth * other}",
+                f"run.step_min={args.step_min * other}", f"run.step_max={args.step_max * other}",
+                "run.keep_history=none", "run.steps=2000",
                 f"run.until.distance={args.until_km * 1e3}", *args.set]
-        path = Path(f"convergence_h{h}.h5")
+        if args.step_first is not None:
+            sets.append(f"run.step_first={args.step_first * other}")
+        path = Path(f"convergence_{k}.h5")
         run_case(load_case(case, sets), path, force=True)
         paths.append(path)
-    return paths[0], paths[1]
+    return paths
+
+
+def severe_volume(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cumulative distance (m, with 0), the outer wheels' cumulative worn volume per wheel
+    (m³) and the cumulative count of steps whose outer wear is over half in k1."""
+    with h5py.File(path, "r") as f:
+        steps = [f["steps"][k] for k in sorted(f["steps"]) if f["steps"][k].attrs.get("complete")]
+        dist = np.r_[0.0, np.cumsum([float(g.attrs["distance"]) for g in steps])]
+        regions = np.array([g["wear/regions/outer"][()] for g in steps])
+    volume = np.r_[0.0, np.cumsum(regions.sum(axis=1))]
+    severe = np.r_[0, np.cumsum(regions[:, 0] > 0.5 * regions.sum(axis=1))]
+    return dist, volume, severe
+
+
+def print_table(runs, labels, kms) -> None:
+    """Measures, worn volume and severe steps of every run at the mileages ``kms``."""
+    print("| km | measure | " + " | ".join(labels) + " |")
+    print("|---|---|" + "---|" * len(labels))
+    top = min(d[-1] for d, _, _, _ in runs)
+    for km in (k for k in kms if k * 1e3 <= top + 1e-6):
+        for key in ("Sd_outer", "qR_outer", "Sd_inner"):
+            cells = [f"{float(np.interp(km * 1e3, d, m[key])) * 1e3:.3f} mm"
+                     for d, m, _, _ in runs]
+            print(f"| {km:g} | {key} | " + " | ".join(cells) + " |")
+        cells = []
+        for *_, (dv, vol, sev) in runs:
+            i = int(np.searchsorted(dv, km * 1e3, side="right")) - 1
+            cells.append(f"{float(np.interp(km * 1e3, dv, vol)) * 1e9:.0f} mm³ ({sev[i]})")
+        print(f"| {km:g} | outer volume (severe steps) | " + " | ".join(cells) + " |")
+
+
+def print_crossings(runs, labels, key, values) -> None:
+    """Mileage at which each run's ``key`` falls below each of ``values`` (m), against the
+    coarse run's."""
+    for v in values:
+        km = [first_below(d, m[key], v) for d, m, _, _ in runs]
+        if not all(math.isfinite(k) for k in km):
+            continue
+        cells = [f"{k / 1e3:.0f} km" + ("" if i == 0 else f" ({(km[0] - k) / k * 100:+.1f} %)")
+                 for i, k in enumerate(km)]
+        print(f"{key} reaches {v * 1e3:g} mm: " + ", ".join(
+            f"{lab} {c}" for lab, c in zip(labels, cells, strict=True)))
 
 
 def main() -> None:
@@ -77,35 +137,29 @@ def main() -> None:
     parser.add_argument("--step-max", type=float, default=5e4, help="m")
     parser.add_argument("--until-km", type=float, default=100.0)
     parser.add_argument("--set", action="append", default=[], help="further case overrides")
-    parser.add_argument("--files", nargs=2, default=None, help="two runs: coarse, fine")
+    parser.add_argument("--step-first", type=float, default=None, help="m, halved in the fine "
+                        "run (default: the case's, in both)")
+    parser.add_argument("--perturb", type=float, default=0.0, help="relative change of "
+                        "max_depth of two further runs, e.g. 0.01")
+    parser.add_argument("--files", nargs="+", default=None, help="existing runs: coarse, "
+                        "fine[, +perturb, -perturb]")
+    parser.add_argument("--qr", default="", help="flange slopes qR (mm) whose mileage of "
+                        "crossing by the outer wheels is compared, e.g. 10.0,9.5")
     parser.add_argument("--sd", default="", help="flange thicknesses (mm) whose mileage of "
                         "crossing by the outer wheels is compared, e.g. 32.3,32.2")
     args = parser.parse_args()
-    a, b = map(Path, args.files) if args.files else run_pair(Path(args.case), args)
-    (da, ma, ra), (db, mb, rb) = measures(a), measures(b)
-    print(f"coarse: {a} ({len(da) - 1} steps, {da[-1] / 1e3:.1f} km); "
-          f"fine: {b} ({len(db) - 1} steps, {db[-1] / 1e3:.1f} km)")
-    print("| km | measure | coarse (mm) | fine (mm) | worn, coarse (mm) | worn, fine (mm) "
-          "| change of the worn amount |")
-    print("|---|---|---|---|---|---|---|")
-    for km in (float(v) for v in args.km.split(",")):
-        if km * 1e3 > min(da[-1], db[-1]) + 1e-6:
-            continue
-        for key in ("Sd_outer", "qR_outer", "Sd_inner"):
-            va = float(np.interp(km * 1e3, da, ma[key]))
-            vb = float(np.interp(km * 1e3, db, mb[key]))
-            wa, wb = abs(va - ma[key][0]), abs(vb - mb[key][0])
-            rel = (wa - wb) / wb * 100 if wb > 0 else math.nan
-            print(f"| {km:g} | {key} | {va * 1e3:.3f} | {vb * 1e3:.3f} | {wa * 1e3:.3f} | "
-                  f"{wb * 1e3:.3f} | {rel:+.1f} % |")
-    for sd in (float(v) * 1e-3 for v in args.sd.split(",") if v):
-        ka, kb = first_below(da, ma["Sd_outer"], sd), first_below(db, mb["Sd_outer"], sd)
-        if math.isfinite(ka) and math.isfinite(kb):
-            print(f"outer Sd reaches {sd * 1e3:g} mm: coarse {ka / 1e3:.1f} km, fine "
-                  f"{kb / 1e3:.1f} km, {(ka - kb) / kb * 100:+.1f} %")
-    if math.isfinite(ra) and math.isfinite(rb):
-        print(f"mileage to the first limit: coarse {ra / 1e3:.1f} km, fine {rb / 1e3:.1f} km, "
-              f"{(ra - rb) / rb * 100:+.1f} %")
+    paths = list(map(Path, args.files)) if args.files else run_all(Path(args.case), args)
+    labels = [lab for lab, _, _ in variants(args)][:len(paths)]
+    runs = [(*measures(p), severe_volume(p)) for p in paths]
+    for lab, p, (d, _, _, _) in zip(labels, paths, runs, strict=True):
+        print(f"{lab}: {p} ({len(d) - 1} steps, {d[-1] / 1e3:.1f} km)")
+    print_table(runs, labels, [float(v) for v in args.km.split(",")])
+    print_crossings(runs, labels, "Sd_outer", [float(v) * 1e-3 for v in args.sd.split(",") if v])
+    print_crossings(runs, labels, "qR_outer", [float(v) * 1e-3 for v in args.qr.split(",") if v])
+    reprofiling = [r for _, _, r, _ in runs]
+    if all(math.isfinite(r) for r in reprofiling):
+        print("mileage to the first limit: " + ", ".join(
+            f"{lab} {r / 1e3:.1f} km" for lab, r in zip(labels, reprofiling, strict=True)))
 
 
 if __name__ == "__main__":

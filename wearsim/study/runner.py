@@ -46,7 +46,7 @@ from wearsim.dynamics.model import PackedContact, SimulationResult, simulate
 from wearsim.errors import InputError, PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
-from wearsim.study.stepping import step_choice
+from wearsim.study.stepping import severe_share, step_choice
 from wearsim.wear.pipelines import KPContacts, WearResult, jendel_wear, persson_wear
 
 
@@ -81,6 +81,10 @@ class StepResult:
     tables_after: dict[int, dict[str, ContactTable]]  # of the worn profiles, per section
     rails: tuple | None = None            # wear.rail: SectionRail per section (study.railstep)
     limited_by: str = "simulated"         # what set the step's distance (study.stepping)
+    # non-Hertzian tables of the step (each distinct one once): positions, and those whose
+    # elastic-strip problem did not settle (KPTable.unsettled)
+    contact_positions: int = 0
+    contact_unsettled: int = 0
 
 
 def wear_of(case: Case, sim: SimulationResult, wheels: dict[str, Profile],
@@ -300,11 +304,13 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     ``previous`` is the previous step's distance and ``remaining`` the distance left
     to ``run.until.distance`` (m), for the step length (:mod:`wearsim.study.stepping`).
     """
+    unsettled = (0, 0)
     if sections is None:
         if tables is None:
             tables = section_tables(case, profiles, pool, rails)
         weights = section_weights(case)
         contact = step_contact(case, tables, profiles, pool)
+        unsettled = _unsettled(contact)
         if pool is not None and len(weights) > 1:
             # each section in its own process, the longest first so that the processes end
             # together; collected in section order, summed as below (the same numbers)
@@ -330,7 +336,8 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                                            for v in (depth, volume, archard, regions))
     simulated = sum(r.weight * r.wear.distance for r in sections)
     mass = sections[0].simulation.total_mass
-    choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass)
+    choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass,
+                         severe_share(regions, case.wear.law))
     scale = choice.scale
     depth = {w: d * scale for w, d in depth.items()}
     volume = {w: v * scale for w, v in volume.items()}
@@ -353,7 +360,16 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                       profiles_before=dict(profiles), profiles_after=after,
                       metrics=_worn_metrics(index, after),
                       conicity=conicity, tables_after=tables_after,
-                      rails=rail_steps, limited_by=choice.limited_by)
+                      rails=rail_steps, limited_by=choice.limited_by,
+                      contact_positions=unsettled[0], contact_unsettled=unsettled[1])
+
+
+def _unsettled(contact: dict[int, SectionContact]) -> tuple[int, int]:
+    """Positions of the step's distinct non-Hertzian tables, and how many of them did not
+    settle (:attr:`wearsim.contact.kp_tables.KPTable.unsettled`)."""
+    distinct = {id(t): t for c in contact.values() for t in (c.kp or ())}
+    return (sum(t.positions for t in distinct.values()),
+            sum(t.unsettled for t in distinct.values()))
 
 
 def _rail_steps(case: Case, index: int, sections: tuple[SectionRun, ...], rails: dict | None,
