@@ -16,7 +16,7 @@ from reference_data import REPO_ROOT
 from wearsim.case.schema import load_case
 from wearsim.profiles.profile import flange_metrics, worn_profile
 from wearsim.study.runner import initial_profiles
-from wearsim.study.stepping import severe_share, smoothed_group_depth, step_choice, window_mean
+from wearsim.study.stepping import smoothed_group_depth, step_choice, window_mean
 
 CASES = REPO_ROOT / "cases"
 Y = np.round(np.arange(-0.04, 0.045 + 1e-12, 5e-5), 10)
@@ -97,26 +97,6 @@ def test_robust_step_stays_within_step_growth_of_the_previous_and_in_bounds():
     assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, remaining=free / 7)
     assert c.limited_by == "until" and c.scale * 280.0 == pytest.approx(free / 7)
-
-
-def test_severe_share_is_k1_or_the_usfd_severe_bands_of_the_worse_group():
-    regions = {"outer": np.array([6.0, 1.0, 3.0, 0.0]), "inner": np.array([1.0, 0.0, 3.0, 0.0])}
-    assert severe_share(regions) == pytest.approx(0.6)  # outer: k1 6 of 10
-    usfd = {"outer": np.array([5.0, 3.0, 2.0, 0.0]), "inner": np.array([1.0, 1.0, 0.0, 0.0])}
-    assert severe_share(usfd, "usfd") == pytest.approx(0.5)  # severe + catastrophic
-    assert severe_share({"outer": np.zeros(4), "inner": np.zeros(4)}) == 0.0
-
-
-def test_a_mostly_severe_step_wears_its_fraction_of_max_depth_and_is_not_held():
-    profiles = initial_profiles(_case())
-    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_growth=2.0, step_first=1e9,
-               max_change=1e-2, severe_fraction=0.25)
-    free = step_choice(run, 280.0, Y, _tread_depth(), profiles).scale * 280.0
-    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 10, severe=0.8)
-    assert c.limited_by == "severe" and c.scale * 280.0 == pytest.approx(free / 4)
-    # a severe share of one half or less is mild wear: held as before (twice the depth)
-    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 10, severe=0.5)
-    assert c.limited_by == "shrink" and c.scale * 280.0 == pytest.approx(free * 2)
 
 
 def test_robust_step_on_the_flange_face_holds_the_change_of_sd():

@@ -306,11 +306,6 @@ class RunSpec:
     step_growth: float = _f(2.0, "largest ratio of a step's distance to the previous one's, "
                             "and of the previous one's to a step shortened by the depth "
                             "(step_length = robust)", ge=1.0)
-    severe_fraction: float = _f(
-        1.0, "below 1: a robust step whose wear is mostly severe (over half of a group's "
-        "volume in Jendel's k1, or in the USFD severe and catastrophic bands) wears at most "
-        "this fraction of max_depth and is not held by the previous step; 1: sized as any "
-        "other (docs/methods.md §10)", gt=0.0, le=1.0)
     step_first: float = _f(2e3, "longest first step (step_length = robust): new profiles run "
                            "in, their wear rate falls several-fold in the first 100 km, and "
                            "the steps then lengthen by at most step_growth", "m", gt=0.0)

@@ -46,7 +46,7 @@ from wearsim.dynamics.model import PackedContact, SimulationResult, simulate
 from wearsim.errors import InputError, PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
-from wearsim.study.stepping import severe_share, step_choice
+from wearsim.study.stepping import step_choice
 from wearsim.wear.pipelines import KPContacts, WearResult, jendel_wear, persson_wear
 
 
@@ -336,8 +336,7 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                                            for v in (depth, volume, archard, regions))
     simulated = sum(r.weight * r.wear.distance for r in sections)
     mass = sections[0].simulation.total_mass
-    choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass,
-                         severe_share(regions, case.wear.law))
+    choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass)
     scale = choice.scale
     depth = {w: d * scale for w, d in depth.items()}
     volume = {w: v * scale for w, v in volume.items()}

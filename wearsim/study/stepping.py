@@ -17,13 +17,6 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   - the flange thickness Sd changes by ``run.max_change``;
   - the flange slope measure qR changes by ``run.max_change``;
 
-  with ``run.severe_fraction`` below 1, where a step's wear is mostly severe
-  (:func:`severe_share` over one half: the contact sits on a feature, such as the
-  shoulder of a worn band, that the severe wear removes within the step), the depth is
-  held to that fraction of ``run.max_depth`` (``severe``) and the step is not held by
-  the previous one: a step that wears at its starting rate overshoots such
-  self-limiting wear by up to what it removes;
-
   the Sd and qR changes are those of the trial profile worn with the depth-limited
   factor, scaled linearly (Archard) and corrected once from a second trial. The step
   distance then stays within ``run.step_growth`` times the previous step's, up and down
@@ -56,24 +49,8 @@ class StepChoice:
     """The factor from the simulated distance to the step's distance, and what set it."""
 
     scale: float
-    limited_by: str   # simulated, distance, max_depth, depth, severe, Sd, qR, fold,
-    #                   growth, shrink, step_first, step_min, step_max, until
-
-
-def severe_share(regions: dict[str, np.ndarray], law: str = "archard") -> float:
-    """The largest share of a group's worn volume that is severe (outer or inner group).
-
-    ``regions[g]`` holds the group's volume per wear region: Jendel's k1..k4 for Archard's
-    law, where k1 (pressure above 0.8 H) is severe; the USFD bands mild, severe and
-    catastrophic for ``law = "usfd"``, of which the last two are.
-    """
-    share = 0.0
-    for g in GROUPS:
-        v = np.asarray(regions[g], dtype=float)
-        total = float(v.sum())
-        if total > 0.0:
-            share = max(share, float(v[1:3].sum() if law == "usfd" else v[0]) / total)
-    return share
+    limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
+    #                   shrink, step_first, step_min, step_max, until
 
 
 def window_mean(y: np.ndarray, depth: np.ndarray, width: float) -> np.ndarray:
@@ -117,18 +94,13 @@ def _metric_factor(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str,
 
 
 def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
-                  profiles: dict[str, Profile], previous: float | None,
-                  severe: float = 0.0) -> StepChoice:
-    """The ``robust`` step factor (module docstring); ``depth`` is for ``simulated`` m,
-    ``severe`` the step's :func:`severe_share`."""
+                  profiles: dict[str, Profile], previous: float | None) -> StepChoice:
+    """The ``robust`` step factor (module docstring); ``depth`` is for ``simulated`` m."""
     smoothed = smoothed_group_depth(y, depth, run.depth_window)
     if smoothed <= 0.0:
         raise PhysicsError("no wear in this wear step, so it cannot be scaled to run.max_depth; "
                            "use run.step_length = simulated or distance")
-    if severe > 0.5 and run.severe_fraction < 1.0:
-        f, why = run.max_depth * run.severe_fraction / smoothed, "severe"
-    else:
-        f, why = run.max_depth / smoothed, "depth"
+    f, why = run.max_depth / smoothed, "depth"
     f_metric, which = _metric_factor(profiles, y, depth, f, run.max_change)
     if f_metric < f:  # once more from the metric-limited trial: the change is nearly linear
         f, why = f_metric, which
@@ -169,8 +141,8 @@ def _folds(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str, np.ndar
 
 def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
                 profiles: dict[str, Profile], previous: float | None = None,
-                remaining: float | None = None, vehicle_mass: float | None = None,
-                severe: float = 0.0) -> StepChoice:
+                remaining: float | None = None, vehicle_mass: float | None = None
+                ) -> StepChoice:
     """The step factor of ``run.step_length`` (a :class:`~wearsim.case.schema.RunSpec`).
 
     ``depth`` holds the outer and inner group depths (m) of the ``simulated`` distance (m),
@@ -178,7 +150,6 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
     distance (m) and ``remaining`` the distance left to ``run.until.distance`` (m).
     With ``run.step_length = tonnage`` a step is ``step_tonnage`` (MGT) of passes of the
     vehicle of mass ``vehicle_mass`` (kg) over the (network-weighted) sections.
-    ``severe`` is the step's :func:`severe_share` (``robust`` only).
     """
     if run.step_length == "simulated":
         choice = StepChoice(1.0, "simulated")
@@ -193,7 +164,7 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
                                "run.max_depth; use run.step_length = simulated or distance")
         choice = StepChoice(run.max_depth / deepest, "max_depth")
     else:
-        choice = robust_choice(run, simulated, y, depth, profiles, previous, severe)
+        choice = robust_choice(run, simulated, y, depth, profiles, previous)
     if remaining is not None and choice.scale * simulated > remaining:
         choice = StepChoice(remaining / simulated, "until")
     return choice
