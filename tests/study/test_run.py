@@ -316,6 +316,26 @@ def test_a_physics_failure_leaves_the_completed_steps_and_says_why(tmp_path, mon
     assert np.isnan(end["reprofiling_distance"]) and not end["limit"]
 
 
+def test_a_physics_failure_before_the_first_step_of_a_resume_keeps_the_file(tmp_path,
+                                                                             monkeypatch):
+    """A resumed run that fails before its next step (here in the tables of the resumed
+    profiles) ends with the physics failure, and its file keeps its step and run end."""
+    import wearsim.study.runner as runner
+    from wearsim.errors import PhysicsError
+    from wearsim.results.runfile import read_run_end
+
+    path = run_case(load_case(CASES / "tangent.yaml", ["run.steps=1"]), tmp_path / "r.h5")
+
+    def failing(*args, **kwargs):
+        raise PhysicsError("no contact found", wheel="111l")
+
+    monkeypatch.setattr(runner, "section_tables", failing)
+    with pytest.raises(PhysicsError, match="no contact found, wheel 111l"):
+        run_case(load_case(CASES / "tangent.yaml", ["run.steps=2"]), path, resume=True)
+    assert completed_steps(path) == [1]
+    assert read_run_end(path)["stopped_by"] == "run.steps"
+
+
 def _history_names(path):
     with h5py.File(path) as f:
         return {k: sorted(n for n in g if n.startswith("history")) for k, g in f["steps"].items()}

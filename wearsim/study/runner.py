@@ -573,7 +573,9 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
             if report is not None:
                 report(step, seconds)
     except PhysicsError:
-        if path.exists():  # the file says why its steps end where they do
+        # the file says why its steps end where they do (a failure before any step of this
+        # call, e.g. in the resumed profiles' tables, leaves its run end as it was)
+        if path.exists() and "stopped_by" in end:
             write_run_end(path, end["stopped_by"], end["distance"], end["limits"], None)
         raise
     finally:
