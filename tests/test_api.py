@@ -171,6 +171,19 @@ def test_target_distance():
     assert target_distance(wearsim.load_case(CASE, {"run.step_length": "max_depth"})) is None
 
 
+def test_time_left_takes_the_distance_to_go_where_it_is_known():
+    """A run to 4000 km with at most 10 000 steps: after 10 steps in 100 s that covered
+    1000 km, the time left is 300 s by distance (3000 km at 10 km/s), not the 99 900 s
+    that the 9990 steps left would take."""
+    from wearsim.study.progress import eta_seconds
+
+    assert eta_seconds(100.0, 10, 10000) == pytest.approx(99900.0)
+    assert eta_seconds(100.0, 10, 10000, 1.0e6, 3.0e6) == pytest.approx(300.0)
+    # a fixed number of steps that ends before the distance: the steps decide
+    assert eta_seconds(100.0, 10, 12, 1.0e6, 3.0e6) == pytest.approx(20.0)
+    assert eta_seconds(0.0, 0, 12, 0.0, 3.0e6) is None
+
+
 class _Terminal(io.StringIO):
     def isatty(self) -> bool:
         return True

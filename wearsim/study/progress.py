@@ -78,11 +78,21 @@ def region_shares(region_volume, law: str = "archard") -> str:
                     for k, v in zip(names, region_volume, strict=True) if k != "unused")
 
 
-def eta_seconds(elapsed: float, done: int, total: int) -> float | None:
-    """Time left [s] at the mean rate so far: ``elapsed / done * (total - done)``."""
+def eta_seconds(elapsed: float, done: int, total: int, run: float = 0.0,
+                to_run: float | None = None) -> float | None:
+    """Time left [s] at the mean rate so far.
+
+    ``elapsed / done * (total - done)`` by steps; where the distance still to run
+    ``to_run`` [m] is known, the sooner of that and ``elapsed / run * to_run`` by the
+    distance ``run`` [m] covered in ``elapsed`` (a run to a distance with wear steps of
+    varying length stops long before its most steps).
+    """
     if done <= 0:
         return None
-    return elapsed / done * (total - done)
+    left = elapsed / done * (total - done)
+    if to_run is not None and run > 0.0:
+        left = min(left, elapsed / run * to_run)
+    return left
 
 
 def _clock(seconds: float | None) -> str:
@@ -119,6 +129,7 @@ class RunProgress:
         self.live = not quiet and self.stream.isatty()
         self.target = target_distance(case)
         self.distance = float(done_distance)  # m run so far, steps of the file included
+        self._first_distance = float(done_distance)
         self.done = 0
         self._bar = None
         self._start = time.perf_counter()
@@ -154,6 +165,12 @@ class RunProgress:
         self._sim_task = self._bar.add_task("simulation", total=1.0, note="", visible=False)
         self._sim_start, self._sim_t0, self._sim_t = time.perf_counter(), 0.0, 0.0
 
+    def _left(self) -> float | None:
+        """Time left [s] by steps and, where the run's distance is known, by distance."""
+        to_run = None if self.target is None else max(self.target - self.distance, 0.0)
+        return eta_seconds(self._steps_time, self.done, self.todo,
+                           self.distance - self._first_distance, to_run)
+
     def _distance_note(self) -> str:
         note = f"{self.distance / 1e3:.2f} km"
         if self.target is not None:
@@ -162,7 +179,7 @@ class RunProgress:
         return note
 
     def _run_note(self) -> str:
-        left = eta_seconds(self._steps_time, self.done, self.todo)
+        left = self._left()
         if left is not None:  # minus the time already spent on the step under way
             left = max(left - (time.perf_counter() - self._start - self._steps_time), 0.0)
         return (f"{self.done}/{self.todo} steps, {self._distance_note()}, "
@@ -197,7 +214,7 @@ class RunProgress:
             if line:
                 self._bar.console.print(line, markup=False, highlight=False)
             return
-        left = eta_seconds(self._steps_time, self.done, self.todo)
+        left = self._left()
         text = f"{line}; " if line else ""
         note = self._distance_note().replace(" km,", " km done,", 1)
         note += "" if self.target is not None else " done"
