@@ -142,3 +142,23 @@ def test_a_table_counts_the_positions_that_did_not_settle():
             recount += not wheel_strips_nb(o, *args, *pose, kp.e_star, kp.m)[4]
     assert kp.positions == 2 * table.dy.size * 8
     assert recount > 0 and kp.unsettled == 2 * recount
+
+
+def test_contact_problem_solves_by_active_sets_and_reports_a_singular_set():
+    """The linear complementarity problem on two strips, by hand: with K = [[2, 1], [1, 2]]
+    and overlaps o = (1, -1) the second strip does not penetrate, P = (0.5, 0) and its gap
+    K P - o = (0, 1.5) is open; a singular set (K = 0) is reported, not raised."""
+    from wearsim.contact.elastic_strips import _active_set
+
+    K = np.array([[2.0, 1.0], [1.0, 2.0]])
+    o = np.array([1.0, -1.0])
+    active, P = np.array([True, True]), np.zeros(2)
+    assert _active_set(K, o, active, P)
+    np.testing.assert_allclose(P, [0.5, 0.0])
+    np.testing.assert_array_equal(active, [True, False])
+    # both penetrate: P = K^-1 o exactly
+    o2 = np.array([1.0, 2.0])
+    active, P = np.array([True, True]), np.zeros(2)
+    assert _active_set(K, o2, active, P)
+    np.testing.assert_allclose(P, np.linalg.solve(K, o2))
+    assert not _active_set(np.zeros((2, 2)), o2, np.array([True, True]), np.zeros(2))

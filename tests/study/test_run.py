@@ -462,3 +462,25 @@ def test_sections_on_the_same_tables_share_their_kernel_tables():
     assert len({id(c) for c in here.values()}) == 1
     for a, b in zip(here[0].packed.table, pooled[0].packed.table, strict=True):
         assert np.array_equal(a, b)
+
+
+def test_a_run_computes_with_one_blas_thread():
+    """Inside a run's section pool every loaded BLAS library (numpy's, and scipy's that the
+    compiled kernels call) runs on one thread; the libraries' setting is back after it."""
+    import threadpoolctl
+
+    from wearsim.study.runner import section_pool
+
+    def blas():
+        return {d["filepath"]: d["num_threads"] for d in threadpoolctl.threadpool_info()
+                if d["user_api"] == "blas"}
+
+    with section_pool(load_case(CASES / "network.yaml", ["run.workers=1"])):
+        inside = blas()
+    assert inside and set(inside.values()) == {1}
+    after = blas()
+    assert set(after) == set(inside)
+    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
+        with section_pool(load_case(CASES / "network.yaml", ["run.workers=1"])):
+            assert set(blas().values()) == {1}
+        assert set(blas().values()) == {2}

@@ -226,41 +226,14 @@ def _influence(edges, a, e_star, K):
 
 
 @nb.njit(cache=True)
-def _solve_in_place(A, x, n):
-    """Solve the leading n x n system A x = b (b given in ``x``, A overwritten) by Gaussian
-    elimination with partial pivoting; False if a pivot vanishes."""
-    for c in range(n):
-        p = c
-        for r in range(c + 1, n):
-            if abs(A[r, c]) > abs(A[p, c]):
-                p = r
-        if abs(A[p, c]) < 1e-300:
-            return False
-        if p != c:
-            for q in range(c, n):
-                A[c, q], A[p, q] = A[p, q], A[c, q]
-            x[c], x[p] = x[p], x[c]
-        inv = 1.0 / A[c, c]
-        for r in range(c + 1, n):
-            f = A[r, c] * inv
-            if f != 0.0:
-                for q in range(c + 1, n):
-                    A[r, q] -= f * A[c, q]
-                x[r] -= f * x[c]
-    for c in range(n - 1, -1, -1):
-        v = x[c]
-        for q in range(c + 1, n):
-            v -= A[c, q] * x[q]
-        x[c] = v / A[c, c]
-    return True
-
-
-@nb.njit(cache=True)
 def _active_set(K, o, active, P):
     """P >= 0 with K P >= o and P (K P - o) = 0, by active sets from ``active`` (updated
     in place, Kalker's way): solve on the active strips, free every strip whose pressure
     comes out negative, then take in every free strip that penetrates, until neither
-    happens. Returns False if it does not settle or a set is singular."""
+    happens. Returns False if it does not settle or a set is singular. Each set is solved
+    by LAPACK's LU (``np.linalg.solve``): on a set of 160 strips five times as fast as
+    Gaussian elimination written out in the kernel. A run keeps BLAS on one thread, as
+    its workers are processes (``single_threaded_blas`` in :mod:`wearsim.study.runner`)."""
     M = o.size
     tol = 1e-9 * max(np.max(o), 1e-12)
     sub = np.empty((M, M))
@@ -278,7 +251,9 @@ def _active_set(K, o, active, P):
                 x[r] = o[idx[r]]
                 for q in range(n):
                     sub[r, q] = K[idx[r], idx[q]]
-            if not _solve_in_place(sub, x, n):
+            try:
+                x[:n] = np.linalg.solve(sub[:n, :n], x[:n])
+            except Exception:  # a singular set
                 return False
             negative = False
             for r in range(n):

@@ -164,6 +164,7 @@ def compare_pipelines(cases: tuple, folder: str | Path, *, force: bool = False,
         run_parameters,
         section_weights,
         simulate_section,
+        single_threaded_blas,
         step_contact,
         wear_of,
         wear_step,
@@ -179,31 +180,32 @@ def compare_pipelines(cases: tuple, folder: str | Path, *, force: bool = False,
     make_folder(folder)
     profiles = initial = initial_profiles(first)
     tables = None
-    for index in range(1, first.run.steps + 1):
-        t0 = time.perf_counter()
-        if tables is None:
-            from wearsim.study.runner import section_tables
+    with single_threaded_blas():  # as in a run (wearsim.study.runner)
+        for index in range(1, first.run.steps + 1):
+            t0 = time.perf_counter()
+            if tables is None:
+                from wearsim.study.runner import section_tables
 
-            tables = section_tables(first, profiles)
-        runs = {first.wear.model: [], second.wear.model: []}
-        contact = step_contact(first, tables, profiles)
-        for k, weight in enumerate(section_weights(first)):
-            sim = simulate_section(first, wheelset_tables(tables[k]), k, kp=contact[k].kp,
-                                   packed=contact[k].packed)
-            for case in cases:
-                wear = wear_of(case, sim, wheel_profiles(profiles), section=k,
-                               kp=contact[k].kp)
-                runs[case.wear.model].append(SectionRun(k, sim, wear, weight))
-        steps = [wear_step(case, index, profiles, sections=tuple(runs[case.wear.model]))
-                 for case in cases]
-        for case, step, path in zip(cases, steps, paths, strict=True):
-            if index == 1:  # the files appear with their first completed step
-                create_run_file(path, case, initial, run_parameters(case), step)
-            else:
-                append_step(path, step, case)
-        profiles, tables = steps[0].profiles_after, steps[0].tables_after
-        if report is not None:
-            report(index, time.perf_counter() - t0)
+                tables = section_tables(first, profiles)
+            runs = {first.wear.model: [], second.wear.model: []}
+            contact = step_contact(first, tables, profiles)
+            for k, weight in enumerate(section_weights(first)):
+                sim = simulate_section(first, wheelset_tables(tables[k]), k, kp=contact[k].kp,
+                                       packed=contact[k].packed)
+                for case in cases:
+                    wear = wear_of(case, sim, wheel_profiles(profiles), section=k,
+                                   kp=contact[k].kp)
+                    runs[case.wear.model].append(SectionRun(k, sim, wear, weight))
+            steps = [wear_step(case, index, profiles, sections=tuple(runs[case.wear.model]))
+                     for case in cases]
+            for case, step, path in zip(cases, steps, paths, strict=True):
+                if index == 1:  # the files appear with their first completed step
+                    create_run_file(path, case, initial, run_parameters(case), step)
+                else:
+                    append_step(path, step, case)
+            profiles, tables = steps[0].profiles_after, steps[0].tables_after
+            if report is not None:
+                report(index, time.perf_counter() - t0)
     return compare_files(*paths, names=(first.wear.model, second.wear.model)), paths
 
 

@@ -250,18 +250,38 @@ def section_workers(case: Case) -> int:
 
 
 @contextmanager
+def single_threaded_blas() -> Iterator[None]:
+    """BLAS and LAPACK on one thread inside the block (threadpoolctl).
+
+    wearsim computes in parallel by processes (``run.workers``, sweeps). The elastic
+    strips' LU solves (up to about 160 unknowns, :mod:`wearsim.contact.elastic_strips`)
+    took twice as long when OpenBLAS's own threads competed with the other processes for
+    the cores. scipy's LAPACK, which the compiled kernels call, is loaded first so that
+    the limit reaches it as well as numpy's.
+    """
+    import scipy.linalg.cython_lapack  # noqa: F401  (loads scipy's BLAS library)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
+@contextmanager
 def section_pool(case: Case) -> Iterator[Executor | None]:
     """A process pool for the sections of the case's wear steps, or None to run them in turn.
 
-    Kept for a whole run, so its processes load the compiled kernels once.
+    Kept for a whole run, so its processes load the compiled kernels once; BLAS runs on
+    one thread in the run and its processes (:func:`single_threaded_blas`).
     """
     workers = section_workers(case)
-    if workers <= 1:
-        yield None
-        return
-    context = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else None)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        yield pool
+    with single_threaded_blas():
+        if workers <= 1:
+            yield None
+            return
+        context = multiprocessing.get_context("fork" if sys.platform.startswith("linux")
+                                              else None)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            yield pool
 
 
 def longest_first(case: Case) -> list[int]:
