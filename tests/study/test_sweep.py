@@ -8,6 +8,7 @@ summary is checked against the run files read here with h5py (issue 6 acceptance
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -281,3 +282,30 @@ def test_scheduler_without_dask_is_an_input_error(tmp_path, monkeypatch):
     sweep = plan_sweep(CASE, ("wear.m=8,12", "run.steps=1"))
     with pytest.raises(InputError, match=r"wearsim\[cluster\]"):
         run_sweep(sweep, tmp_path, workers=2, scheduler="local")
+
+
+def test_the_mileage_spread_of_a_sweep_and_its_line():
+    """Four runs, three of them reaching a limit at 2000, 2500 and 3000 km (by hand: mean
+    2500 km, sample standard deviation 500 km), one at 4000 km without a limit, one that
+    has no completed step (not counted)."""
+    from wearsim.cli.sweep import _mileage, _spread_line
+    from wearsim.study.sweep import mileage_spread
+
+    nan = float("nan")
+    rows = [{"run": k, "steps": 10, "reprofiling_distance_m": d, "reprofiling_limit": lim}
+            for k, (d, lim) in enumerate(((2.0e6, "qR outer < 10.00 mm at 2000.0 km"),
+                                          (2.5e6, "qR outer"), (3.0e6, "Sh inner > 32 mm"),
+                                          (nan, "")))]
+    rows.append({"run": 4, "steps": 0})
+    m = mileage_spread(rows)
+    assert (m.reached, m.runs) == (3, 4)
+    assert m.mean == pytest.approx(2.5e6) and m.std == pytest.approx(0.5e6)
+    assert (m.low, m.high) == (2.0e6, 3.0e6)
+    line = _spread_line(rows)
+    assert line.startswith("mileage to reprofiling in 3 of 4 runs: mean 2500.0 km, "
+                           "standard deviation 500.0 km, 2000.0 to 3000.0 km")
+    assert "1 reached no limit" in line
+    assert _mileage(rows[0]) == "2000.0 (qR outer)" and _mileage(rows[3]) == "-"
+    assert mileage_spread(rows[3:]) is None and _spread_line(rows[3:]) == ""
+    one = mileage_spread(rows[:1])
+    assert one.reached == 1 and math.isnan(one.std)

@@ -121,7 +121,7 @@ def _print_table(sweep, rows) -> None:
     table = Table(title="sweep summary (per wheel, summed over the steps)")
     for col in ("run", *sweep.keys, "V outer [mm³]", "V inner [mm³]",
                 "tread outer [µm]", "flange outer [µm]", "tread inner [µm]",
-                "flange inner [µm]", "steps", "time [s]"):
+                "flange inner [µm]", "km", "reprofiling [km]", "steps", "time [s]"):
         table.add_column(escape(col), justify="right")
     for row in rows:
         table.add_row(
@@ -132,8 +132,41 @@ def _print_table(sweep, rows) -> None:
             num(row.get("peak_flange_outer_m"), 1e6, ".3f"),
             num(row.get("peak_tread_inner_m"), 1e6, ".3f"),
             num(row.get("peak_flange_inner_m"), 1e6, ".3f"),
+            num(row.get("distance_m"), 1e-3, ".1f"), _mileage(row),
             str(row.get("steps", 0)), num(row.get("wall_time_s"), 1.0, ".1f"))
     console = Console()
     if not console.is_terminal:  # a log or a pipe: do not squeeze the table into 80 columns
         console = Console(width=200)
     console.print(table)
+    spread = _spread_line(rows)
+    if spread:
+        console.print(spread, markup=False, highlight=False)
+
+
+def _mileage(row) -> str:
+    """'2544.1 (qR outer)': the mileage to the first reprofiling limit and the limit."""
+    value = row.get("reprofiling_distance_m")
+    if value is None or math.isnan(float(value)):
+        return "-"
+    limit = " ".join(str(row.get("reprofiling_limit", "")).split()[:2])  # "qR outer"
+    return f"{float(value) / 1e3:.1f} ({limit})" if limit else f"{float(value) / 1e3:.1f}"
+
+
+def _spread_line(rows) -> str:
+    """The mean and spread of the mileage to reprofiling over the runs, when any reached a
+    limit (wearsim.study.sweep.mileage_spread)."""
+    from wearsim.study.sweep import mileage_spread
+
+    m = mileage_spread(rows)
+    if m is None:
+        return ""
+    text = f"mileage to reprofiling in {m.reached} of {m.runs} runs: "
+    if m.reached == 1:
+        text += f"{m.mean / 1e3:.1f} km"
+    else:
+        text += (f"mean {m.mean / 1e3:.1f} km, standard deviation {m.std / 1e3:.1f} km, "
+                 f"{m.low / 1e3:.1f} to {m.high / 1e3:.1f} km")
+    if m.reached < m.runs:
+        text += (f"; {m.runs - m.reached} reached no limit in their distance (left out, so "
+                 "the mean is low)")
+    return text

@@ -483,6 +483,39 @@ def summary_rows(sweep: Sweep, directory: str | Path,
     return rows
 
 
+@dataclass(frozen=True)
+class MileageSpread:
+    """The mileage to reprofiling over a sweep's runs: ``reached`` of ``runs`` runs (those
+    with completed steps) crossed a limit; their mean, sample standard deviation (NaN for
+    one run), least and largest mileage [m]."""
+
+    reached: int
+    runs: int
+    mean: float
+    std: float
+    low: float
+    high: float
+
+
+def mileage_spread(rows: Sequence[dict[str, Any]]) -> MileageSpread | None:
+    """The spread of ``reprofiling_distance_m`` over the summary ``rows`` that have
+    completed steps (:func:`summary_rows`); None if no run reached a limit.
+
+    Past the first bursts of flange wear one run is one draw from a spread
+    (docs/methods.md §10): runs whose step measure differs by a per cent or two show it.
+    """
+    ran = [r for r in rows if r.get("steps", 0) > 0]
+    values = [float(r["reprofiling_distance_m"]) for r in ran
+              if not math.isnan(float(r.get("reprofiling_distance_m", math.nan)))]
+    if not values:
+        return None
+    mean = sum(values) / len(values)
+    std = (math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
+           if len(values) > 1 else math.nan)
+    return MileageSpread(reached=len(values), runs=len(ran), mean=mean, std=std,
+                         low=min(values), high=max(values))
+
+
 def _cell(value: Any) -> str:
     if value is None:
         return ""
