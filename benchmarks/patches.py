@@ -64,7 +64,8 @@ def _kernels(over, setup, dy, roll, z, patch, m, n, epsilon):
     e_star = E / (2.0 * (1.0 - NU**2))
     args = (over.y_scan[0], over.scan_step, over.Z_scan, over.slope_scan, over.norm_scan,
             setup.running_circle_half_distance, over.sigma * dy, over.sigma * roll, z, over.u0,
-            over.h, over.zr, over.rail_frame, epsilon, e_star, m, n, MIN_COS, out, strips)
+            over.h, over.zr, over.rail_frame, epsilon, e_star, m, n, MIN_COS, out, strips,
+            np.zeros(1, np.int64))
     a, b = patch.equivalent_ellipse
     c11, c22, c23, _ = (float(v[0]) for v in creep_coefficients(np.array([a / b]), NU))
     L1, L2, L3 = flexibilities_nb(a, b, G, c11, c22, c23)
