@@ -21,6 +21,7 @@ import json
 import math
 import multiprocessing
 import re
+import statistics
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -509,11 +510,9 @@ def mileage_spread(rows: Sequence[dict[str, Any]]) -> MileageSpread | None:
               if not math.isnan(float(r.get("reprofiling_distance_m", math.nan)))]
     if not values:
         return None
-    mean = sum(values) / len(values)
-    std = (math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
-           if len(values) > 1 else math.nan)
-    return MileageSpread(reached=len(values), runs=len(ran), mean=mean, std=std,
-                         low=min(values), high=max(values))
+    std = statistics.stdev(values) if len(values) > 1 else math.nan
+    return MileageSpread(reached=len(values), runs=len(ran), mean=statistics.fmean(values),
+                         std=std, low=min(values), high=max(values))
 
 
 def _cell(value: Any) -> str:
