@@ -229,3 +229,22 @@ def test_cli_run_quiet_prints_nothing(tmp_path):
                                       "--set", "track.length=200"])
     assert result.exit_code == 0, result.output
     assert result.output == "" and wearsim.open_run(out).steps == [1]
+
+
+def test_the_step_line_says_where_the_contact_did_not_settle():
+    """The non-Hertzian solves that kept their last iterate, of the step's tables and of
+    its wear's patch rebuilds, each part only when it has any."""
+    from wearsim.study.progress import _unsettled_text
+
+    def step(table, wear):
+        return SimpleNamespace(contact_unsettled=table, contact_positions=9616,
+                               wear_unsettled=wear, wear_patches=4012)
+
+    assert _unsettled_text(step(0, 0)) == ""
+    assert _unsettled_text(step(2, 0)) == ("; contact unsettled at 2 of 9616 table positions "
+                                          "(their last iterate kept)")
+    assert _unsettled_text(step(2, 3)) == ("; contact unsettled at 2 of 9616 table positions "
+                                          "and 3 of 4012 wear patches (their last iterate "
+                                          "kept)")
+    assert _unsettled_text(step(0, 3)) == ("; contact unsettled at 3 of 4012 wear patches "
+                                          "(their last iterate kept)")

@@ -92,7 +92,8 @@ def _loaded_point(kp, side, k, load, count_out=None):
     owner = np.zeros(MAX_PATCHES, dtype=np.int64)
     count = kp_patches_nb(*kp.sides[side].args(), kp.wheel_force[side], kp.approach, kp.dy,
                           kp.roll, kp.z_axle, kp.running_circle_half_distance, kp.epsilon,
-                          kp.e_star, kp.m, kp.n, kp.dy[k], N, out, owner)
+                          kp.e_star, kp.m, kp.n, kp.dy[k], N, out, owner,
+                          np.zeros(1, np.int64))
     assert count > 0
     if count_out is not None:
         count_out.append(count)

@@ -111,8 +111,13 @@ def test_run_with_non_hertzian_contact_writes_its_steps(tmp_path, normal):
         # approach; none unsettled on profiles this new (tests/contact/test_elastic_strips.py)
         positions = int(f["steps/0002"].attrs["contact_positions"])
         unsettled = int(f["steps/0002"].attrs["contact_unsettled"])
+        # the wear rebuilds the patches of every loaded wheel at every sample: eight wheels
+        # on R500 at floor(280 m / 2π 0.46 m) = 96 samples (Jendel's L_sample)
+        rebuilt = int(f["steps/0002"].attrs["wear_patches"])
+        failed = int(f["steps/0002"].attrs["wear_unsettled"])
     assert outer > 1e-8  # m³ per wheel
     assert positions > 0 and positions % 16 == 0 and unsettled == 0
+    assert rebuilt == 8 * 96 and failed == 0
 
 
 @pytest.fixture(scope="module")

@@ -75,7 +75,11 @@ def test_full_sliding_gives_archard_volume_rate(kp, dy):
     N, xi = 8e4, 0.05
     points, dys = _states(geo, dy, N, xi)
     law = WearMap(k1=5e-4, k2=5e-4, k3=5e-4, k4=5e-4)
-    strips, rate, *_ = kp_contact_wear(points, KPContacts((table,), dys), V, MATERIAL, law, 50)
+    result = kp_contact_wear(points, KPContacts((table,), dys), V, MATERIAL, law, 50)
+    rate = result.rate
+    # one state of four wheelsets: eight loaded wheels rebuilt, each settled (a single
+    # patch on the tread or the two of the conformal zone, tests/contact)
+    assert (result.rebuilt, result.unsettled) == (8, 0)
     expected = 5e-4 * N * V * xi / law.hardness
     for side in (0, 1):
         assert rate[0, 0, side].sum() == pytest.approx(expected, rel=0.01)
@@ -85,7 +89,7 @@ def test_strip_depths_are_the_volume_rate(kp):
     """Σ depth_i (arc width_i) = rate / V for each patch (partial slip, with spin)."""
     *_, geo, table = kp
     points, dys = _states(geo, 3e-3, 9e4, 2e-3, spin=0.5)
-    strips, rate, regions, y, width, cos_g, _ = kp_contact_wear(
+    strips, rate, regions, y, width, cos_g, *_ = kp_contact_wear(
         points, KPContacts((table,), dys), V, MATERIAL, LAW, 40)
     on = rate[0, 0] > 0
     assert on.any()
@@ -101,7 +105,7 @@ def test_patch_lies_where_the_patch_search_puts_it(kp):
     wheel, rail, setup, geo, table = kp
     N = 8e4
     points, dys = _states(geo, 3e-3, N, 1e-3)
-    *_, y_ref = kp_contact_wear(points, KPContacts((table,), dys), V, MATERIAL, LAW, 20)
+    y_ref = kp_contact_wear(points, KPContacts((table,), dys), V, MATERIAL, LAW, 20).y_ref
     k = int(np.argmin(np.abs(geo.dy - 3e-3)))
     w = kp_approach_nb(table.wheel_force[1], table.approach, table.dy[0],
                        table.dy[1] - table.dy[0], table.dy[k], N)

@@ -340,11 +340,12 @@ def kp_approach_nb(force, approach, dy0, ddy, dy, N):
 @nb.njit(cache=True)
 def kp_patches_nb(yw0, hw, Zw, Sw, Nw, sigma, u0, h, zr, rail_frame, y_slot, sep_slot, force,
                   approach, dy_grid, roll, z_axle, b0, epsilon, e_star, m, n, dy, N, out,
-                  owner):
+                  owner, unsettled):
     """The patches of one wheel at displacement ``dy`` carrying ``N`` [N] in all, rebuilt
     from the table: strips to ``out`` (MAX_PATCHES, 5, m), rows y_wheel, s (from the
     patch's reference point), width, half_length [m] and centre-line pressure [Pa]; the
-    slot of each patch to ``owner``. Returns the number of patches (0: none).
+    slot of each patch to ``owner``. Returns the number of patches (0: none). A search
+    whose elastic-strip problem did not settle adds 1 to ``unsettled[0]``.
 
     The side's arguments as :class:`KPSide` lists them, ``force`` (K, L) the wheel's
     normal force (:attr:`KPTable.wheel_force`) and the table's grids. The approach w that
@@ -374,8 +375,7 @@ def kp_patches_nb(yw0, hw, Zw, Sw, Nw, sigma, u0, h, zr, rail_frame, y_slot, sep
     strips = np.zeros((MAX_PATCHES, 9, m))
     count = patches_nb(yw0, hw, Zw, Sw, Nw, b0, sigma * dy,
                        sigma * roll_k, z_k + w, u0, h, zr,
-                       rail_frame, epsilon, e_star, m, n, MIN_COS, res, strips,
-                       np.zeros(1, np.int64))
+                       rail_frame, epsilon, e_star, m, n, MIN_COS, res, strips, unsettled)
     slots = _assign(res, strips, count, y_slot[:, kn], sep_slot[:, kn], m)
     carried = 0.0
     for c in range(count):

@@ -308,6 +308,9 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
     # positions of the step's non-Hertzian tables, and those that did not settle
     g.attrs["contact_positions"] = getattr(step, "contact_positions", 0)
     g.attrs["contact_unsettled"] = getattr(step, "contact_unsettled", 0)
+    # the wear's patches rebuilt at the simulated states, and those that did not settle
+    g.attrs["wear_patches"] = getattr(step, "wear_patches", 0)
+    g.attrs["wear_unsettled"] = getattr(step, "wear_unsettled", 0)
     w = g.create_group("wear")
     w.attrs["model"] = step.sections[0].wear.model
     y = _scale(w, "y", step.y, "m",

@@ -57,12 +57,16 @@ def step_line(case: Case, step, seconds: float) -> str:
 
 
 def _unsettled_text(step) -> str:
-    """'; contact unsettled at 2 of 9616 table positions' when any did not settle."""
-    count = getattr(step, "contact_unsettled", 0)
-    if not count:
+    """'; contact unsettled at 2 of 9616 table positions and 3 of 4012 wear patches' when
+    any did not settle (either part alone when the other had none)."""
+    parts = [f"{count} of {total} {what}" for count, total, what in (
+        (getattr(step, "contact_unsettled", 0), getattr(step, "contact_positions", 0),
+         "table positions"),
+        (getattr(step, "wear_unsettled", 0), getattr(step, "wear_patches", 0),
+         "wear patches")) if count]
+    if not parts:
         return ""
-    return (f"; contact unsettled at {count} of {step.contact_positions} table positions "
-            "(their last iterate kept)")
+    return f"; contact unsettled at {' and '.join(parts)} (their last iterate kept)"
 
 
 def region_shares(region_volume, law: str = "archard") -> str:

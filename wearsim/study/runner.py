@@ -85,6 +85,10 @@ class StepResult:
     # elastic-strip problem did not settle (KPTable.unsettled)
     contact_positions: int = 0
     contact_unsettled: int = 0
+    # the wear's patches rebuilt at the simulated states (one per loaded wheel and sample),
+    # and those whose elastic-strip problem did not settle (WearResult.details)
+    wear_patches: int = 0
+    wear_unsettled: int = 0
 
 
 def wear_of(case: Case, sim: SimulationResult, wheels: dict[str, Profile],
@@ -380,7 +384,14 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                       metrics=_worn_metrics(index, after),
                       conicity=conicity, tables_after=tables_after,
                       rails=rail_steps, limited_by=choice.limited_by,
-                      contact_positions=unsettled[0], contact_unsettled=unsettled[1])
+                      contact_positions=unsettled[0], contact_unsettled=unsettled[1],
+                      wear_patches=_wear_count(sections, "patch_rebuilds"),
+                      wear_unsettled=_wear_count(sections, "patch_unsettled"))
+
+
+def _wear_count(sections: tuple[SectionRun, ...], key: str) -> int:
+    """A count of the sections' wear calculations (:attr:`WearResult.details`), summed."""
+    return int(sum(r.wear.details.get(key, 0.0) for r in sections))
 
 
 def _unsettled(contact: dict[int, SectionContact]) -> tuple[int, int]:

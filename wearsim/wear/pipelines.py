@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -128,12 +129,12 @@ class KPContacts:
 
 @nb.njit(cache=True)
 def _kp_wheel(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilon, e_star, m, n, side,
-              dy, N, out, owner):
+              dy, N, out, owner, unsettled):
     """The wheel's patches (``kp_patches_nb``) on the left (``sl``) or right (``sr``) wheel."""
     s = sl if side == 0 else sr
     return kp_patches_nb(s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
                          s[11], force[side], approach, dy_grid, roll, z_axle, b0, epsilon,
-                         e_star, m, n, dy, N, out, owner)
+                         e_star, m, n, dy, N, out, owner, unsettled)
 
 
 @nb.njit(cache=True)
@@ -184,10 +185,14 @@ def _kp_contacts_wear(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilo
     creepages of its slot (:func:`_creep_slot`). Per patch (nw, MAX_PATCHES, ...) fills the
     strips' wear per passage, the regions' rates, the strips' wheel positions, lateral
     widths, cos γ (lateral over arc width) and the patch's load-weighted position on the
-    wheel (NaN where there is no patch); returns the rates (nw, MAX_PATCHES).
+    wheel (NaN where there is no patch); returns the rates (nw, MAX_PATCHES), the number
+    of wheels whose patches were rebuilt and of those whose elastic-strip problem did not
+    settle (its last iterate kept).
     """
     nw = dy.size
     rate = np.zeros((nw, MAX_PATCHES))
+    unsettled = np.zeros(1, np.int64)
+    rebuilt = 0
     patches = np.zeros((MAX_PATCHES, 5, m))
     owner = np.zeros(MAX_PATCHES, dtype=np.int64)
     widths = np.zeros(m)
@@ -202,8 +207,9 @@ def _kp_contacts_wear(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilo
             total += N[k, p]
         if not total > 0.0:
             continue
+        rebuilt += 1
         count = _kp_wheel(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilon,
-                          e_star, m, n_kp, side[k], dy[k], total, patches, owner)
+                          e_star, m, n_kp, side[k], dy[k], total, patches, owner, unsettled)
         for c in range(count):
             q = _creep_slot(owner[c], N[k], y_slot[k]) if owner[c] >= 0 else -1
             if q < 0:
@@ -229,7 +235,7 @@ def _kp_contacts_wear(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilo
                 out_y[k, c, j] = patch[0, j]
                 out_width[k, c, j] = lateral
                 out_cos[k, c, j] = min(lateral / widths[j], 1.0)
-    return rate
+    return rate, rebuilt, unsettled[0]
 
 
 @nb.njit(cache=True)
@@ -322,9 +328,22 @@ def _coefficient_grid(poisson_ratio: float, count: int = 801) -> np.ndarray:
     return np.ascontiguousarray(np.stack([ratio, c11, c22, c23]).astype(float))
 
 
+class PatchWear(NamedTuple):
+    """The wear of contact states on their rebuilt patches (:func:`kp_contact_wear`)."""
+
+    strips: np.ndarray     # (S, 4, 2, MAX_PATCHES, m) depth per passage [m]
+    rate: np.ndarray       # (S, 4, 2, MAX_PATCHES) volume rate [m³/s]
+    regions: np.ndarray    # (..., 4) the rate split by wear-map region [m³/s]
+    y_strip: np.ndarray    # (S, 4, 2, MAX_PATCHES, m) strips' wheel positions [m]
+    width: np.ndarray      # the strips' lateral widths [m]
+    cos_gamma: np.ndarray  # cos γ of the strips (lateral over arc width)
+    y_ref: np.ndarray      # (S, 4, 2, MAX_PATCHES) each patch's load-weighted position [m]
+    rebuilt: int           # wheels whose patches were rebuilt
+    unsettled: int         # of those, the ones whose elastic-strip problem did not settle
+
+
 def kp_contact_wear(points: np.ndarray, kp: KPContacts, speed: float, material: ContactMaterial,
-                    wear_map: WearMap, n: int, dy: np.ndarray | None = None
-                    ) -> tuple[np.ndarray, ...]:
+                    wear_map: WearMap, n: int, dy: np.ndarray | None = None) -> PatchWear:
     """Archard wear of contact states ``points`` (S, 4, 2, P, F) on Kik-Piotrowski patches.
 
     ``dy`` (S, 4): the wheelsets' displacements of the states (default ``kp.dy``). Each
@@ -335,7 +354,8 @@ def kp_contact_wear(points: np.ndarray, kp: KPContacts, speed: float, material: 
     passage (S, 4, 2, MAX_PATCHES, m) [m], volume rates (S, 4, 2, MAX_PATCHES) [m³/s],
     their split by region (..., 4), the strips' wheel positions [m], lateral widths [m]
     and cos γ (S, 4, 2, MAX_PATCHES, m), and each patch's load-weighted position on the
-    wheel (S, 4, 2, MAX_PATCHES) [m]; NaN where there is no patch.
+    wheel (S, 4, 2, MAX_PATCHES) [m]; NaN where there is no patch (:class:`PatchWear`,
+    with the count of rebuilt wheels and of those whose strips did not settle).
     """
     if not isinstance(wear_map, WearMap):
         raise ValueError("the wear on Kik-Piotrowski patches takes the Archard wear map only "
@@ -349,6 +369,7 @@ def kp_contact_wear(points: np.ndarray, kp: KPContacts, speed: float, material: 
     results = [np.zeros((S, W, 2) + sh) for sh in shapes]
     rate = np.zeros((S, W, 2, C))
     side = np.ascontiguousarray(np.broadcast_to(np.arange(2)[None, :], (S, 2)).reshape(-1))
+    rebuilt = unsettled = 0
     for w in range(W):
         t = kp.tables[w if len(kp.tables) > 1 else 0]
         pts = points[:, w].reshape(S * 2, P, points.shape[-1])
@@ -357,22 +378,24 @@ def kp_contact_wear(points: np.ndarray, kp: KPContacts, speed: float, material: 
         y_slot = np.where(side[:, None] == 0, t.sides[0].y_slot[:, node].T,
                           t.sides[1].y_slot[:, node].T)
         out = [np.zeros((S * 2,) + sh) for sh in shapes]
-        r = _kp_contacts_wear(t.sides[0].args(), t.sides[1].args(), t.wheel_force, t.approach,
-                              t.dy, t.roll, t.z_axle, t.running_circle_half_distance,
-                              t.epsilon, t.e_star, m, t.n,
-                              np.ascontiguousarray(np.repeat(dy[:, w], 2), float), side,
-                              np.ascontiguousarray(np.nan_to_num(pts[..., _F["N"]])),
-                              np.ascontiguousarray(y_slot), material.friction,
-                              material.shear_modulus, grid,
-                              np.ascontiguousarray(np.nan_to_num(pts[..., _F["creep_x"]])),
-                              np.ascontiguousarray(np.nan_to_num(pts[..., _F["creep_y"]])),
-                              np.ascontiguousarray(np.nan_to_num(pts[..., _F["spin"]])),
-                              speed, n, law, *out)
+        r, done, failed = _kp_contacts_wear(
+            t.sides[0].args(), t.sides[1].args(), t.wheel_force, t.approach,
+            t.dy, t.roll, t.z_axle, t.running_circle_half_distance,
+            t.epsilon, t.e_star, m, t.n,
+            np.ascontiguousarray(np.repeat(dy[:, w], 2), float), side,
+            np.ascontiguousarray(np.nan_to_num(pts[..., _F["N"]])),
+            np.ascontiguousarray(y_slot), material.friction,
+            material.shear_modulus, grid,
+            np.ascontiguousarray(np.nan_to_num(pts[..., _F["creep_x"]])),
+            np.ascontiguousarray(np.nan_to_num(pts[..., _F["creep_y"]])),
+            np.ascontiguousarray(np.nan_to_num(pts[..., _F["spin"]])),
+            speed, n, law, *out)
         rate[:, w] = r.reshape(S, 2, C)
+        rebuilt, unsettled = rebuilt + int(done), unsettled + int(failed)
         for res, o in zip(results, out, strict=True):
             res[:, w] = o.reshape((S, 2) + o.shape[1:])
     strips, regions, y_strip, width, cos_g, y_ref = results
-    return strips, rate, regions, y_strip, width, cos_g, y_ref
+    return PatchWear(strips, rate, regions, y_strip, width, cos_g, y_ref, rebuilt, unsettled)
 
 
 def strip_positions(points: np.ndarray, side: int, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -447,12 +470,14 @@ def jendel_wear(sim: SimulationResult, wheels: dict[str, Profile], material: Con
     if L_sample is None:
         L_sample = 2.0 * math.pi * nominal_radius
     states, weight = sample_states(sim, L_sample)
+    patches = None
     if kp is None:
         strips, rate, regions = contact_wear(states, sim.speed, material, wear_map, m, n,
                                              pressure)
     else:
-        strips, rate, regions, y_kp, w_kp, cos_kp, _ = kp_contact_wear(
-            states, kp, sim.speed, material, wear_map, n, _sample_dy(sim, kp.dy, L_sample))
+        patches = kp_contact_wear(states, kp, sim.speed, material, wear_map, n,
+                                  _sample_dy(sim, kp.dy, L_sample))
+        strips, rate, regions, y_kp, w_kp, cos_kp, *_ = patches
         pressure = "kp"
     some_wheel = next(iter(wheels.values()))
     y = lateral_grid(0.5 * (some_wheel.y[-1] - some_wheel.y[0]), dy) + 0.5 * (
@@ -480,7 +505,8 @@ def jendel_wear(sim: SimulationResult, wheels: dict[str, Profile], material: Con
         by_region[w] = np.sum(regions[:, i, side], axis=(0, 1)) * weight / sim.speed
         volume[w] = ring_volume(y, depth[w], r_grid)
     return _result("jendel", y, depth, archard, volume, by_region, pressure, sim,
-                   {"L_sample": L_sample, "samples": float(states.shape[0])})
+                   {"L_sample": L_sample, "samples": float(states.shape[0]),
+                    **_solve_counts(patches)})
 
 
 # --------------------------------------------------------------------------------------
@@ -503,12 +529,13 @@ def persson_wear(sim: SimulationResult, wheels: dict[str, Profile], material: Co
     the cells are those of the Kik-Piotrowski patches (``m`` the tables' strip count) and
     ``spread_over_patch`` spreads over the patch's strips.
     """
+    patches = None
     if kp is None:
         strips, rate, regions = contact_wear(sim.points, sim.speed, material, wear_map, m, n,
                                              pressure)
     else:
-        strips, rate, regions, y_kp, w_kp, cos_kp, ref_kp = kp_contact_wear(
-            sim.points, kp, sim.speed, material, wear_map, n)
+        patches = kp_contact_wear(sim.points, kp, sim.speed, material, wear_map, n)
+        strips, rate, regions, y_kp, w_kp, cos_kp, ref_kp, *_ = patches
         pressure = "kp"
     n_samples = sim.time.size
     duration = n_samples * float(sim.time[1] - sim.time[0])
@@ -544,7 +571,16 @@ def persson_wear(sim: SimulationResult, wheels: dict[str, Profile], material: Co
         by_region[w] = np.sum(regions[:, i, side], axis=(0, 1)) * duration / n_samples
         volume[w] = ring_volume(y, depth[w], nominal_radius + _z_or_zero(wheel, y))
     return _result("persson", y, depth, archard, volume, by_region, pressure, sim,
-                   {"stat2_dx": axes.dx, "stat2_dy": axes.dy})
+                   {"stat2_dx": axes.dx, "stat2_dy": axes.dy, **_solve_counts(patches)})
+
+
+def _solve_counts(patches: PatchWear | None) -> dict[str, float]:
+    """The wear's patch rebuilds and those that did not settle (``details`` of
+    :class:`WearResult`; none with Hertz contact)."""
+    if patches is None:
+        return {}
+    return {"patch_rebuilds": float(patches.rebuilt),
+            "patch_unsettled": float(patches.unsettled)}
 
 
 # --------------------------------------------------------------------------------------
