@@ -1,11 +1,13 @@
 """Benchmark of the contact core: FASTSIM / FaStrip cells per second and Hertz solves per second.
 
 Single-threaded numba (no parallel loops). The kernels are compiled in a warm-up call
-first; each figure is the best of a few repeats. Run: ``python benchmarks/contact.py``.
+first; each figure is the best of a few repeats. Run: ``python benchmarks/contact.py``;
+``--quick``: one repeat of the smallest sizes, only to check that the script runs.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numba as nb
@@ -101,8 +103,17 @@ def table_versus_direct(scale: float, count: int = 200_000, repeats: int = 3):
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="one repeat of the smallest sizes: only checks that the script runs")
+    quick = parser.parse_args().quick
+    if quick:
+        print("quick run: the figures only show that the script runs")
+    repeats = 1 if quick else 3
+    contacts, hertz = (1000, 1000) if quick else (200_000, 100_000)
+    sizes, batches, cells = ((16,), (16,), 1.0) if quick else ((16, 24, 50), (16, 10_000), 3e7)
     for scale, label in ((0.02, "small creepage"), (1.0, "adhesion to sliding")):
-        t, d = table_versus_direct(scale)
+        t, d = table_versus_direct(scale, contacts, repeats)
         print(f"creep forces, {label:20s}: table {t:.3f} us, direct FASTSIM 12x12 {d:.3f} us "
               "per contact")
     print("single core, numba without parallel loops")
@@ -110,11 +121,12 @@ def main() -> None:
     for label, fastrip, parabolic in (("fastsim parabolic", False, True),
                                       ("fastsim elliptic", False, False),
                                       ("fastrip", True, False)):
-        for mn in (16, 24, 50):
-            for count in (16, 10_000):
-                r = cells_per_second(mn, count, fastrip, parabolic)
+        for mn in sizes:
+            for count in batches:
+                r = cells_per_second(mn, count, fastrip, parabolic, cells, repeats)
                 print(f"{label:22s} {mn:>3d}x{mn:<3d} {count:>6d} {r:10.3g} {r / mn**2:11.3g}")
-    print(f"Hertz (vectorised, 100000 contacts): {hertz_per_second():.3g} solves/s")
+    print(f"Hertz (vectorised, {hertz} contacts): {hertz_per_second(hertz, repeats):.3g} "
+          "solves/s")
 
 
 if __name__ == "__main__":

@@ -7,10 +7,12 @@ simulated time / wall time for the case's settings and two others.
 Single-threaded (numba without parallel loops).
 
     python benchmarks/dynamics.py
+    python benchmarks/dynamics.py --quick   # one run of each, only to check that it runs
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 from pathlib import Path
 
@@ -37,31 +39,39 @@ def _timed(model, duration, h, out) -> float:
 
 
 def main() -> None:
-    print(f"case {CASE.name}: 280 m, R 500 m, 150 km/h (best of 3, one core)")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="one run of each: only checks that the script runs")
+    quick = parser.parse_args().quick
+    if quick:
+        print("quick run: the figures only show that the script runs")
+    repeat = 1 if quick else 3
+    print(f"case {CASE.name}: 280 m, R 500 m, 150 km/h (best of {repeat}, one core)")
     print(f"{'settings':48s} {'simulated s':>11s} {'wall s':>8s} {'ratio':>7s}")
     walls = {}
     for label, overrides in (
-        ("case defaults (dt 0.5 ms, FASTSIM 12x12)", ()),
-        ("dt 1 ms, FASTSIM 12x12 (new profiles)", ("simulation.time_step=0.001",)),
-        ("dt 0.5 ms, FASTSIM 16x16", ("contact.m=16", "contact.n=16")),
-        ("case defaults, creep forces from the table", ("contact.creep_forces=table",)),
-        ("case defaults, direct again (A/B)", ()),
+        ("case defaults (dt 0.5 ms, creep force table)", ()),
+        ("dt 1 ms (new profiles)", ("simulation.time_step=0.001",)),
+        ("FASTSIM 16x16, creep forces direct", ("contact.m=16", "contact.n=16",
+                                                "contact.creep_forces=direct")),
+        ("creep forces direct, FASTSIM 12x12", ("contact.creep_forces=direct",)),
+        ("case defaults again (A/B)", ()),
         ("Kik-Piotrowski contact (contact.normal kp)", ("contact.normal=kp",)),
         ("elastic strips (contact.normal elastic_strips)", ("contact.normal=elastic_strips",)),
     ):
-        duration, wall, _ = run(overrides)
+        duration, wall, _ = run(overrides, repeat)
         walls[label] = wall
         print(f"{label:48s} {duration:11.2f} {wall:8.3f} {duration / wall:7.1f}")
-    hertz = min(walls["case defaults (dt 0.5 ms, FASTSIM 12x12)"],
-                walls["case defaults, direct again (A/B)"])
+    hertz = min(walls["case defaults (dt 0.5 ms, creep force table)"],
+                walls["case defaults again (A/B)"])
     for label, normal in (("Kik-Piotrowski contact (contact.normal kp)", "kp"),
                           ("elastic strips (contact.normal elastic_strips)", "elastic_strips")):
         print(f"{normal} / Hertz dynamics wall time: {walls[label] / hertz:.2f} (aim: at most "
               f"2); its table of the case (601 positions, both wheels, made once per worn "
-              f"profile): {patch_table_time(normal):.2f} s")
+              f"profile): {patch_table_time(normal, repeat):.2f} s")
 
 
-def patch_table_time(normal: str) -> float:
+def patch_table_time(normal: str, repeat: int = 3) -> float:
     """Wall time of the non-Hertzian table of the case's new wheels (compiled)."""
     from wearsim.case.translate import geometry_table, kp_tables, load_profile
 
@@ -69,7 +79,7 @@ def patch_table_time(normal: str) -> float:
     table = geometry_table(case)
     wheel = load_profile(case, "wheel")
     kp_tables(case, (table,), (wheel,))
-    return min(kp_tables(case, (table,), (wheel,))[0].build_time for _ in range(3))
+    return min(kp_tables(case, (table,), (wheel,))[0].build_time for _ in range(repeat))
 
 
 if __name__ == "__main__":

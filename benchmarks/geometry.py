@@ -3,10 +3,12 @@
 Run: ``python benchmarks/geometry.py``. Prints the time to build a table for S1002 on UIC60
 (1:40 and 1:30, ±15 mm at 0.05 mm, both wheels, up to three points per wheel), the time of a
 look-up from compiled code, and the ratio to the issue's aim (0.2 s per table on one core).
+``--quick``: one table of each and a thousand look-ups, only to check that the script runs.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numba as nb
@@ -32,6 +34,13 @@ def _many_lookups(points, wheelset, dy0, ddy, positions, out_p, out_w):
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="one repeat, few look-ups: only checks that the script runs")
+    quick = parser.parse_args().quick
+    if quick:
+        print("quick run: the figures only show that the script runs")
+    repeats, lookups = (1, 1000) if quick else (5, 1_000_000)
     nb.set_num_threads(1)
     wheel, rail = s1002(), uic60()
     dy = displacement_grid(0.015, 5e-5)
@@ -39,7 +48,7 @@ def main() -> None:
         setup = WheelsetOnTrack(rail_inclination=1 / float(ratio.split(":")[1]))
         contact_table((wheel, wheel), (rail, rail), setup, dy)  # compile / load the cache
         times = []
-        for _ in range(5):
+        for _ in range(repeats):
             t0 = time.perf_counter()
             table = contact_table((wheel, wheel), (rail, rail), setup, dy)
             times.append(time.perf_counter() - t0)
@@ -49,7 +58,7 @@ def main() -> None:
     points, wheelset, dy0, ddy = pack_table(table)
     out_p = np.empty(points.shape[:3])
     out_w = np.empty(wheelset.shape[0])
-    positions = np.random.default_rng(0).uniform(-0.012, 0.012, 1_000_000)
+    positions = np.random.default_rng(0).uniform(-0.012, 0.012, lookups)
     _many_lookups(points, wheelset, dy0, ddy, positions[:10], out_p, out_w)
     t0 = time.perf_counter()
     _many_lookups(points, wheelset, dy0, ddy, positions, out_p, out_w)

@@ -9,6 +9,9 @@ running distance reached, why the run stopped and the interpolated mileage to
 reprofiling, the step distances, and the smoothness figures (largest step-to-step
 rise of Sd and qR, largest ratio of consecutive step distances where neither a limit
 nor the maximum step applies). Aim: under 10 minutes for 200 000 km.
+
+``--quick``: one step (``run.until.distance`` 1 km) into a temporary folder (the file name of
+``--output``), only to check that the script runs.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from __future__ import annotations
 import argparse
 import resource
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -52,15 +56,27 @@ def main() -> None:
     parser.add_argument("--output", default="network.h5", help="result file (replaced)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         help="case override, as wearsim run --set")
+    parser.add_argument("--quick", action="store_true", help="one step into a temporary folder: "
+                        "only checks that the script runs")
     args = parser.parse_args()
+    if args.quick:
+        print("quick run: the figures only show that the script runs")
+        with tempfile.TemporaryDirectory() as folder:
+            measure(Path(folder) / Path(args.output).name,
+                    ["run.until.distance=1000", *args.overrides])
+    else:
+        measure(Path(args.output), args.overrides)
+
+
+def measure(path: Path, overrides: list[str]) -> None:
+    """Run the case with ``overrides`` into ``path`` and print the figures."""
     from wearsim.case.schema import load_case
     from wearsim.results.runfile import read_run_end
     from wearsim.study.runner import run_case
 
     # one core: the sections one after another in this process (the numbers are the same
     # with run.workers > 1, the wall time is not)
-    case = load_case(CASE, ["run.workers=1", *args.overrides])
-    path = Path(args.output)
+    case = load_case(CASE, ["run.workers=1", *overrides])
 
     def report(step, seconds: float) -> None:
         m = step.metrics["outer"]

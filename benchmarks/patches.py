@@ -15,11 +15,14 @@ Tables (wearsim.contact.kp_tables): the build time of the contact geometry table
 non-Hertzian tables on the default grid (Δy = ±15 mm in 0.05 mm, 601 nodes; 8 approaches,
 20 strips, 20 cells for Kik-Piotrowski's normal problem), alternately, best and median of a
 few repeats.
-Run: ``python benchmarks/patches.py``.
+Run: ``python benchmarks/patches.py``; ``--quick``: one call of each (Δy = 3 mm, 12 strips
+of 12 cells) and the tables on a 1 mm grid, only to check that the script runs.
 """
 
 from __future__ import annotations
 
+import argparse
+import functools
 import time
 
 import numpy as np
@@ -50,14 +53,14 @@ def _rate(fn, repeats: int = 3, min_time: float = 0.5) -> float:
     best = 0.0
     for _ in range(repeats):
         count, t0 = 0, time.perf_counter()
-        while time.perf_counter() - t0 < min_time:
+        while count == 0 or time.perf_counter() - t0 < min_time:
             fn()
             count += 1
         best = max(best, count / (time.perf_counter() - t0))
     return best
 
 
-def _kernels(over, setup, dy, roll, z, patch, m, n, epsilon):
+def _kernels(over, setup, dy, roll, z, patch, m, n, epsilon, rate=_rate):
     """Compiled-kernel rates: (patches per second, FASTSIM cell fields per second)."""
     out = np.zeros((MAX_PATCHES, 13))
     strips = np.zeros((MAX_PATCHES, 9, m))
@@ -72,10 +75,24 @@ def _kernels(over, setup, dy, roll, z, patch, m, n, epsilon):
     cells = np.empty((len(CELL_FIELDS), m, n))
     fs = (np.ascontiguousarray(patch.strip_s), patch.strip_width, patch.strip_half_length,
           patch.strip_pressure, 0.3, L1, L2, L3, 1e-3, -1e-3, -0.5, n, 41.7, cells)
-    return _rate(lambda: patches_nb(*args)), _rate(lambda: strip_fastsim_cells_nb(*fs))
+    return rate(lambda: patches_nb(*args)), rate(lambda: strip_fastsim_cells_nb(*fs))
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="one call of each, the fewest cases: only checks that the script runs")
+    if parser.parse_args().quick:
+        print("quick run: the figures only show that the script runs")
+        patch_rates((3e-3,), ((12, 12),), functools.partial(_rate, repeats=1, min_time=0.0))
+        tables(repeats=1, dy_step=1e-3)
+    else:
+        patch_rates()
+        tables()
+
+
+def patch_rates(dys=(3e-3, 6e-3), sizes=((12, 12), (20, 20), (40, 20)), rate=_rate) -> None:
+    """The table of patch rates at the displacements ``dys`` (m), ``sizes`` strips × cells."""
     wheel, rail = s1002(), uic60()
     setup = WheelsetOnTrack(rail_inclination=1 / 40)
     over = WheelOverRail(wheel, rail, setup, 1)
@@ -85,16 +102,16 @@ def main() -> None:
     for name, epsilon in METHODS.items():
         loaded_kp((wheel, wheel), (rail, rail), setup, 1e-3, 1e5, youngs_modulus=E,
                   poisson_ratio=NU, epsilon=epsilon)  # compiles
-        for dy in (3e-3, 6e-3):
+        for dy in dys:
             t0 = time.perf_counter()
             _, roll, z = loaded_kp((wheel, wheel), (rail, rail), setup, dy, 1e5,
                                    youngs_modulus=E, poisson_ratio=NU, epsilon=epsilon)
             solve = time.perf_counter() - t0
-            for m, n in ((12, 12), (20, 20), (40, 20)):
-                _row(name, epsilon, over, setup, dy, roll, z, m, n, solve)
+            for m, n in sizes:
+                _row(name, epsilon, over, setup, dy, roll, z, m, n, solve, rate)
 
 
-def _row(name, epsilon, over, setup, dy, roll, z, m, n, solve) -> None:
+def _row(name, epsilon, over, setup, dy, roll, z, m, n, solve, rate=_rate) -> None:
     def patches():
         return wheel_patches(over, dy, roll, z, youngs_modulus=E, poisson_ratio=NU,
                              m=m, n=n, epsilon=epsilon)
@@ -103,17 +120,17 @@ def _row(name, epsilon, over, setup, dy, roll, z, m, n, solve) -> None:
     def cells():
         return patch_fastsim(patch, friction=0.3, shear_modulus=G, poisson_ratio=NU,
                              creep_x=1e-3, creep_y=-1e-3, spin=-0.5, n=n, velocity=41.7)
-    kernel, fs_kernel = _kernels(over, setup, dy, roll, z, patch, m, n, epsilon)
-    print(f"| {name} | {dy * 1e3:.0f} mm | {m} × {n} | {_rate(patches):.0f} | {kernel:.0f} | "
-          f"{_rate(cells):.0f} | {fs_kernel:.0f} ({fs_kernel * m * n:.2e}) | "
+    kernel, fs_kernel = _kernels(over, setup, dy, roll, z, patch, m, n, epsilon, rate)
+    print(f"| {name} | {dy * 1e3:.0f} mm | {m} × {n} | {rate(patches):.0f} | {kernel:.0f} | "
+          f"{rate(cells):.0f} | {fs_kernel:.0f} ({fs_kernel * m * n:.2e}) | "
           f"{solve * 1e3:.0f} ms |")
 
 
-def tables(repeats: int = 5) -> None:
+def tables(repeats: int = 5, dy_step: float = 5e-5) -> None:
     """Build times of the geometry table and of its non-Hertzian tables, alternately."""
     wheel, rail = s1002(), uic60()
     setup = WheelsetOnTrack(rail_inclination=1 / 40)
-    dy = displacement_grid()
+    dy = displacement_grid(0.015, dy_step)
     pair = ((wheel, wheel), (rail, rail))
     geo = contact_table(*pair, setup, dy)
     for epsilon in METHODS.values():
@@ -134,4 +151,3 @@ def tables(repeats: int = 5) -> None:
 
 if __name__ == "__main__":
     main()
-    tables()

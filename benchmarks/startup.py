@@ -2,7 +2,7 @@
 run after `pip install .` in a fresh environment, and a first run without compiled kernels.
 
     python benchmarks/startup.py            # all four (a few minutes: it installs wearsim)
-    python benchmarks/startup.py --quick    # only --version and the imports
+    python benchmarks/startup.py --quick    # only checks that it runs: once each, no install
 
 The installed first run: a new virtual environment, ``pip install`` of this folder (which
 compiles the kernels of a default run into the package, ``setup.py``), then `wearsim run
@@ -16,10 +16,15 @@ it waited for the kernels compiled in the background, and that of the compiling 
 on a machine shared with other work the wall time is inflated, while
 ``max(own before the wait, compiling process) + own after`` is what an idle two-core
 machine takes. Aims: `wearsim --version` at most 0.3 s; at most 15 s of start-up.
+
+``--quick`` times `wearsim --version` and the imports once each, leaves out the install, and
+makes the run "without compiled kernels" one run with numba's cache as it is (its figures
+then only show that the script runs).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import subprocess
@@ -95,8 +100,10 @@ def best_wall(command: list[str], repeats: int = 5) -> float:
 
 def first_run(folder: Path, env: dict[str, str]) -> dict:
     out = folder / "r500.h5"
+    # --force: the second run replaces the first one's file (without it the run refused)
     proc = subprocess.run([sys.executable, "-c", _FIRST_RUN, "run", str(CASE), "-o", str(out),
-                           "--quiet"], env=env, capture_output=True, text=True, check=True)
+                           "--force", "--quiet"], env=env, capture_output=True, text=True,
+                          check=True)
     line = [x for x in proc.stdout.splitlines() if x.startswith("MARKS")][-1]
     return json.loads(line[5:])
 
@@ -125,23 +132,31 @@ def installed_first_run(folder: Path) -> dict[str, float]:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="once each, no install, the "
+                        "kernels as cached: only checks that the script runs")
+    quick = parser.parse_args().quick
+    if quick:
+        print("quick run: the figures only show that the script runs (no install into a new "
+              "environment; the run 'without compiled kernels' uses numba's cache as it is)")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    version = best_wall([sys.executable, "-m", "wearsim.cli", "--version"])
+    version = best_wall([sys.executable, "-m", "wearsim.cli", "--version"], 1 if quick else 5)
     imports = best_wall([sys.executable, "-c", "import wearsim.cli.run, wearsim.case.schema, "
-                         "wearsim.study.runner"], repeats=3)
+                         "wearsim.study.runner"], repeats=1 if quick else 3)
     print(f"wearsim --version: {version:.2f} s (aim 0.3 s)")
     print(f"imports of wearsim run: {imports:.2f} s")
-    if "--quick" in sys.argv:
-        return
+    if not quick:
+        with tempfile.TemporaryDirectory() as folder:
+            inst = installed_first_run(Path(folder))
+        print(f"pip install . into a new environment: {inst['install']:.1f} s (compiles the "
+              "kernels)")
+        print(f"first run after it: wall {inst['first']:.1f} s, CPU {inst['first_cpu']:.1f} s "
+              f"(aim: at most 15 s before the first step starts); second run: wall "
+              f"{inst['second']:.1f} s, CPU {inst['second_cpu']:.1f} s")
     with tempfile.TemporaryDirectory() as folder:
-        inst = installed_first_run(Path(folder))
-    print(f"pip install . into a new environment: {inst['install']:.1f} s (compiles the kernels)")
-    print(f"first run after it: wall {inst['first']:.1f} s, CPU {inst['first_cpu']:.1f} s "
-          f"(aim: at most 15 s before the first step starts); second run: wall "
-          f"{inst['second']:.1f} s, CPU {inst['second_cpu']:.1f} s")
-    with tempfile.TemporaryDirectory() as folder:
-        cold = first_run(Path(folder), {**env, "NUMBA_CACHE_DIR": str(Path(folder) / "nb")})
-        warm = first_run(Path(folder), {**env, "NUMBA_CACHE_DIR": str(Path(folder) / "nb")})
+        cache = {} if quick else {"NUMBA_CACHE_DIR": str(Path(folder) / "nb")}
+        cold = first_run(Path(folder), {**env, **cache})
+        warm = cold if quick else first_run(Path(folder), {**env, **cache})
     own_before = cold["before"]
     own_after = cold["total_cpu"] - cold["wait_end"]
     children = cold["children"]

@@ -14,13 +14,15 @@ is as large as the halving's change, the runs do not converge in the step but sc
 with it. ``--files`` compares existing runs (coarse, fine, then the perturbed ones)
 instead of running them. The outer wheels' worn volume (per wheel, cumulative) and the
 count of steps whose outer wear is mostly severe (Jendel's k1 above half) are printed
-with the measures.
+with the measures. ``--quick``: the runs to 1 km (one step each) in a temporary folder,
+compared at 1 km, only to check that the script runs.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import tempfile
 from pathlib import Path
 
 import h5py
@@ -67,7 +69,7 @@ def variants(args) -> list[tuple[str, float, float]]:
     return out
 
 
-def run_all(case: Path, args) -> list[Path]:
+def run_all(case: Path, args, folder: Path) -> list[Path]:
     from wearsim.case.schema import load_case
     from wearsim.study.runner import run_case
 
@@ -80,7 +82,7 @@ def run_all(case: Path, args) -> list[Path]:
                 f"run.until.distance={args.until_km * 1e3}", *args.set]
         if args.step_first is not None:
             sets.append(f"run.step_first={args.step_first * other}")
-        path = Path(f"convergence_{k}.h5")
+        path = folder / f"convergence_{k}.h5"
         run_case(load_case(case, sets), path, force=True)
         paths.append(path)
     return paths
@@ -147,8 +149,22 @@ def main() -> None:
                         "crossing by the outer wheels is compared, e.g. 10.0,9.5")
     parser.add_argument("--sd", default="", help="flange thicknesses (mm) whose mileage of "
                         "crossing by the outer wheels is compared, e.g. 32.3,32.2")
+    parser.add_argument("--quick", action="store_true", help="runs of one step in a temporary "
+                        "folder: only checks that the script runs")
     args = parser.parse_args()
-    paths = list(map(Path, args.files)) if args.files else run_all(Path(args.case), args)
+    if args.quick:
+        print("quick run: the figures only show that the script runs")
+        # one step; an outer Sd that step crosses (new: 32.5 mm), for the crossings' line
+        args.until_km, args.km, args.sd = 1.0, "1", "32.4995"
+        with tempfile.TemporaryDirectory() as folder:
+            compare(args, Path(folder))
+    else:
+        compare(args, Path())
+
+
+def compare(args, folder: Path) -> None:
+    """Run the variants into ``folder`` (or read ``--files``) and print the comparison."""
+    paths = list(map(Path, args.files)) if args.files else run_all(Path(args.case), args, folder)
     labels = [lab for lab, _, _ in variants(args)][:len(paths)]
     runs = [(*measures(p), severe_volume(p)) for p in paths]
     for lab, p, (d, _, _, _) in zip(labels, paths, runs, strict=True):

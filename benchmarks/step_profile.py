@@ -15,7 +15,8 @@ carry them; a stage inside another is not counted twice in the total.
 profile file for all wheels (a late step of a long run: the second command is a network
 step on the wheels of its 11 291 km), ``--blas-threads`` BLAS's threads in the step (a
 run uses one, :func:`wearsim.study.runner.single_threaded_blas`; 0 leaves the library's
-default).
+default). ``--quick`` profiles the step without the warm-up step before it, only to check
+that the script runs.
 """
 
 from __future__ import annotations
@@ -67,13 +68,14 @@ def blas_threads(count: int):
 
 
 def profile_step(case_path: Path, creep_forces: str, wheel: str | None = None,
-                 threads: int = 1) -> tuple[float, dict[str, float]]:
+                 threads: int = 1, warm_up: bool = True) -> tuple[float, dict[str, float]]:
     sets = [f"contact.creep_forces={creep_forces}", "run.workers=1"]
     if wheel is not None:
         sets.append(f"profiles.wheel={Path(wheel).resolve()}")
     case = load_case(case_path, sets)
     with blas_threads(threads):
-        wear_step(case, 1, initial_profiles(case))  # compile / load the kernels and tables
+        if warm_up:
+            wear_step(case, 1, initial_profiles(case))  # compile / load the kernels and tables
         profiler = cProfile.Profile()
         profiler.enable()
         wear_step(case, 1, initial_profiles(case))
@@ -88,9 +90,13 @@ def main() -> None:
     parser.add_argument("--wheel", default=None, help="wheel profile file for all wheels")
     parser.add_argument("--modes", default="direct,table", help="contact.creep_forces values")
     parser.add_argument("--blas-threads", type=int, default=1)
+    parser.add_argument("--quick", action="store_true",
+                        help="no warm-up step: only checks that the script runs")
     args = parser.parse_args()
+    if args.quick:
+        print("quick run: the figures only show that the script runs")
     modes = args.modes.split(",")
-    rows = {mode: profile_step(args.case, mode, args.wheel, args.blas_threads)
+    rows = {mode: profile_step(args.case, mode, args.wheel, args.blas_threads, not args.quick)
             for mode in modes}
     wheel = f", wheels {Path(args.wheel).name}" if args.wheel else ""
     print(f"one wear step ({args.case.name}, defaults{wheel}), cProfile, one core, "

@@ -5,7 +5,8 @@ case over ``wear.m=8,12`` x ``contact.friction=0.3,0.5`` (4 runs of ``--steps`` 
 steps of 280 m) once with one worker (in this process) and once with ``--workers``
 local processes (``--repeat`` times each, alternating, keeping the fastest: the
 machine may be shared), and prints both wall times, the speed-up and the ideal
-speed-up (the number of workers, at most the number of runs).
+speed-up (the number of workers, at most the number of runs). ``--quick``: once each, two
+runs (``wear.m=8`` only), only to check that the script runs.
 """
 
 from __future__ import annotations
@@ -37,9 +38,14 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2, help="parallel workers")
     parser.add_argument("--repeat", type=int, default=2,
                         help="measurements of each, alternating; the fastest is kept")
+    parser.add_argument("--quick", action="store_true",
+                        help="once each, two runs: only checks that the script runs")
     args = parser.parse_args()
-    sweep = plan_sweep(CASE, ("wear.m=8,12", "contact.friction=0.3,0.5",
-                              f"run.steps={args.steps}"))
+    if args.quick:
+        print("quick run: the figures only show that the script runs")
+        args.repeat = 1
+    sweep = plan_sweep(CASE, ("wear.m=8" if args.quick else "wear.m=8,12",
+                              "contact.friction=0.3,0.5", f"run.steps={args.steps}"))
     serial = parallel = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):

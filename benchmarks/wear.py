@@ -2,9 +2,10 @@
 parallel, and the 28 km R500 prediction.
 
     python benchmarks/wear.py                 # everything
-    python benchmarks/wear.py --quick         # one step per pipeline and the parallel steps
+    python benchmarks/wear.py --no-prediction # one step per pipeline and the parallel steps
     python benchmarks/wear.py --history all   # the prediction with every step's histories
     python benchmarks/wear.py --table         # the steps, then creep forces direct / table
+    python benchmarks/wear.py --quick         # only checks that it runs: once each, one step
 
 One wear step = contact tables of the wheel groups, the 280 m R500 simulation (6.72 s of
 simulated time), the pipeline's wear calculation, the profile update and the equivalent
@@ -21,11 +22,14 @@ other work the CPU time is the steadier figure (the wall time includes waiting f
 Aims: one step at most 0.3 s on one core; the prediction at most 30 s (at least 1 km of
 track with wear per CPU-second); a step's sections at least 1.7 times faster on two
 cores.
+
+``--quick`` times everything once, leaves out the network's steps and makes the prediction
+one step, only to check that the script runs (its figures mean nothing).
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
 import tempfile
 import time
 from pathlib import Path
@@ -51,14 +55,15 @@ def timed(function, repeats: int = 3) -> tuple[float, float, object]:
     return wall, cpu, result
 
 
-def one_step(model: str, creep_forces: str | None = None) -> tuple[float, float]:
+def one_step(model: str, creep_forces: str | None = None,
+             repeats: int = 3) -> tuple[float, float]:
     """One R500 wear step with the case's defaults (or the given ``contact.creep_forces``)."""
     sets = [f"wear.model={model}"]
     if creep_forces is not None:
         sets.append(f"contact.creep_forces={creep_forces}")
     case = load_case(CASES / "r500.yaml", sets)
     wear_step(case, 1, initial_profiles(case))  # compile / load the caches
-    wall, cpu, _ = timed(lambda: wear_step(case, 1, initial_profiles(case)))
+    wall, cpu, _ = timed(lambda: wear_step(case, 1, initial_profiles(case)), repeats)
     return wall, cpu
 
 
@@ -120,7 +125,8 @@ def worn_profiles() -> dict:
             for g in ("outer", "inner")}
 
 
-def sections_step(case_file: str, worn: bool = False) -> tuple[float, float, float, float, bool]:
+def sections_step(case_file: str, worn: bool = False,
+                  rounds: int = 3) -> tuple[float, float, float, float, bool]:
     """One step of a case's sections one after the other and in two processes, from new
     profiles or (``worn``) the network's after 11 320 km.
 
@@ -135,7 +141,7 @@ def sections_step(case_file: str, worn: bool = False) -> tuple[float, float, flo
             "path_cpu": float("inf")}
     with section_pool(case) as pool:
         parallel = wear_step(case, 1, profiles, pool=pool)  # the workers load the kernels
-        for _ in range(3):  # alternately, so that both see the same load
+        for _ in range(rounds):  # alternately, so that both see the same load
             timing = _TimingPool(pool)
             wall, cpu, _ = timed(lambda t=timing: wear_step(case, 1, profiles, pool=t), 1)
             best["parallel"] = min(best["parallel"], wall)
@@ -162,33 +168,47 @@ def prediction(steps: int, history: str) -> tuple[float, float, float]:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--no-prediction", action="store_true",
+                        help="one step per pipeline and the parallel steps, no prediction")
+    parser.add_argument("--history", default="last", help="run.keep_history of the prediction")
+    parser.add_argument("--table", action="store_true",
+                        help="the steps, then creep forces direct / table")
+    parser.add_argument("--quick", action="store_true", help="once each, no network steps, a "
+                        "one-step prediction: only checks that the script runs")
+    args = parser.parse_args()
+    if args.quick:
+        print("quick run: the figures only show that the script runs (the network's steps "
+              "left out)")
+    repeats = 1 if args.quick else 3
     nb.set_num_threads(1)
     print("R500, 280 m per wear step, 150 km/h, coach (one core)")
     for model in ("jendel", "persson"):
-        wall, cpu = one_step(model)
+        wall, cpu = one_step(model, repeats=repeats)
         print(f"  one wear step, {model:8s}: wall {wall:6.3f} s, CPU {cpu:6.3f} s (aim 0.3 s)")
-    if "--table" in sys.argv:  # A/B, alternated: creep forces in the dynamics from the table
+    if args.table:  # A/B, alternated: creep forces in the dynamics from the table
         for creep_forces in ("table", "direct", "table", "direct"):
-            wall, cpu = one_step("jendel", creep_forces)
+            wall, cpu = one_step("jendel", creep_forces, repeats)
             print(f"  one wear step, jendel, creep forces {creep_forces:6s}: wall {wall:6.3f} s, "
                   f"CPU {cpu:6.3f} s")
         return
-    for case_file, worn, label in (
-            ("two_sections.yaml", False, "two sections (R500 + R1000)"),
+    rows = (("two_sections.yaml", False, "two sections (R500 + R1000)"),
             ("network.yaml", False, "network (7 sections)"),
-            ("network.yaml", True, "network, profiles after 11 320 km")):
-        serial, parallel, serial_cpu, path_cpu, same = sections_step(case_file, worn)
+            ("network.yaml", True, "network, profiles after 11 320 km"))
+    for case_file, worn, label in rows[:1] if args.quick else rows:
+        serial, parallel, serial_cpu, path_cpu, same = sections_step(case_file, worn, repeats)
         print(f"  {label}, one step: wall one process {serial:.3f} s, two {parallel:.3f} s, "
               f"speed-up {serial / parallel:.2f} (aim 1.7); CPU one process {serial_cpu:.3f} s, "
               f"critical path with two {path_cpu:.3f} s, speed-up on idle cores "
               f"{serial_cpu / path_cpu:.2f}; {'bit-identical' if same else 'NUMBERS DIFFER'}")
-    if "--quick" in sys.argv:
+    if args.no_prediction:
         return
-    history = sys.argv[sys.argv.index("--history") + 1] if "--history" in sys.argv else "last"
-    wall, cpu, size = prediction(100, history)
-    print(f"  28 km prediction (100 Jendel steps, m = n = 50, keep_history {history}): wall "
-          f"{wall:.1f} s, CPU {cpu:.1f} s (aim 30 s), {28.0 / cpu:.2f} km per CPU-second, "
-          f"result file {size:.1f} MB")
+    steps = 1 if args.quick else 100
+    km = steps * 280.0 / 1e3
+    wall, cpu, size = prediction(steps, args.history)
+    print(f"  {km:g} km prediction ({steps} Jendel steps, m = n = 50, keep_history "
+          f"{args.history}): wall {wall:.1f} s, CPU {cpu:.1f} s (aim 30 s), {km / cpu:.2f} km "
+          f"per CPU-second, result file {size:.1f} MB")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """Parameter analysis of the wear pipelines (like the original study's), on R500 and R1000.
 
     python benchmarks/wear_parameters.py
+    python benchmarks/wear_parameters.py --quick   # R500, one value each: only checks it runs
 
 One simulation per curve; every pipeline setting reads the same time histories, so the
 tables show the effect of the wear-model parameters alone. Printed per setting: the worn
@@ -10,6 +11,7 @@ the first row, and the flange and tread peaks of the outer group's depth (µm).
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +43,13 @@ def _overrides(template: list[str], value) -> list[str]:
 
 
 def main() -> None:
-    for name in ("r500", "r1000"):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="R500 and one value per parameter: only checks that the script runs")
+    quick = parser.parse_args().quick
+    if quick:
+        print("quick run: the figures only show that the script runs")
+    for name in ("r500",) if quick else ("r500", "r1000"):
         case = load_case(CASES / f"{name}.yaml")
         model, _, duration = model_from_case(case)
         sim = simulate(model, duration, case.simulation.time_step, case.simulation.output_step)
@@ -52,7 +60,7 @@ def main() -> None:
                 print(f"  {'value':>10s} {'volume mm3':>11s} {'change':>8s} {'flange um':>10s} "
                       f"{'tread um':>9s}")
                 first = None
-                for value in values:
+                for value in values[:1] if quick else values:
                     over = _overrides(template, value)
                     c = load_case(CASES / f"{name}.yaml", [f"wear.model={pipeline}", *over])
                     res = wear_of(c, sim, profiles)

@@ -1,6 +1,7 @@
 """The wear map's contact pressure (``wear.pressure``) on tangent, R1000 and R500.
 
     python benchmarks/wear_pressure.py
+    python benchmarks/wear_pressure.py --quick   # one hardness: only checks that it runs
 
 One simulation per track; every wear setting reads the same time histories (Jendel, the
 default pipeline, one 280 m pass). Printed: the worn volume per outer and inner wheel
@@ -11,6 +12,7 @@ the outer volume against the hardness H from 2.4 to 3.3 GPa.
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from wearsim.case.schema import load_case
@@ -33,6 +35,12 @@ def _shares(region_volume) -> str:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="one hardness: only checks that the script runs")
+    quick = parser.parse_args().quick
+    if quick:
+        print("quick run: the figures only show that the script runs")
     sims = {}
     for name in TRACKS:
         case = load_case(CASES / f"{name}.yaml")
@@ -71,7 +79,7 @@ def main() -> None:
         print(f"{pressure}:")
         print(f"  {'H GPa':>6s} " + " ".join(f"{n:>9s}" for n in TRACKS) + "  R500/R1000"
               + "  k1 share R1000 %")
-        for hardness in HARDNESS:
+        for hardness in HARDNESS[:1] if quick else HARDNESS:
             res = {n: wear(n, pressure, hardness) for n in TRACKS}
             v = {n: r.group_volume["outer"] for n, r in res.items()}
             k1 = res["r1000"].group_region_volume["outer"]
