@@ -74,3 +74,18 @@ def test_short_network_run_completes(tmp_path):
     assert distances[1] <= 2.0 * distances[0] + 1e-6
     end = read_run_end(out)
     assert end["stopped_by"] == "run.steps" and end["distance"] == pytest.approx(sum(distances))
+    # both directions: each wheel wears as its partner (wheelset j as 5 - j), so the file
+    # keeps one dataset per pair, under both names, with the same numbers as the step's
+    import h5py
+
+    from wearsim.study.network import reversed_wheel as partner
+
+    with h5py.File(out) as f:
+        wheels = f["steps/0002/wear/wheels"]
+        for w in WHEEL_IDS:
+            assert wheels[w] == wheels[partner(w)]  # one object, two names
+            assert (w in wheels[w].attrs["long_name"]
+                    and partner(w) in wheels[w].attrs["long_name"])
+        seen = []
+        wheels.visititems(lambda name, obj: seen.append(name))  # each object once
+        assert len(seen) == 4

@@ -300,6 +300,35 @@ def _drop_histories(steps: h5py.Group) -> None:
             del group[name]
 
 
+def _write_wheel_depths(wheels: h5py.Group, step, y: h5py.Dataset) -> None:
+    """Each wheel's depth and volumes; a wheel whose depth and volumes are those of a wheel
+    written before, bit for bit, is a second name (hard link) of that wheel's dataset. With
+    ``run.directions: both`` each wheel wears as its partner (docs/methods.md §10), and the
+    partners' depths were half the size of a step in the file."""
+    names: dict[str, list[str]] = {}
+    for wheel_id in WHEEL_IDS:
+        twin = next((k for k in names if _same_wear(step, k, wheel_id)), None)
+        if twin is not None:
+            wheels[wheel_id] = wheels[twin]
+            names[twin].append(wheel_id)
+            continue
+        _dataset(wheels, wheel_id, step.depth[wheel_id], "m", "", (y,))
+        wheels[wheel_id].attrs["volume"] = step.volume[wheel_id]
+        wheels[wheel_id].attrs["archard_volume"] = step.archard_volume[wheel_id]
+        names[wheel_id] = [wheel_id]
+    for first, same in names.items():
+        label = " and ".join(same)
+        wheels[first].attrs["long_name"] = (f"radial wear depth of wheel {label}" if len(same) == 1
+                                            else f"radial wear depth of wheels {label} (the same)")
+
+
+def _same_wear(step, a: str, b: str) -> bool:
+    """Whether wheels ``a`` and ``b`` of a step have the same depth and volumes, bit for bit."""
+    return (np.array_equal(step.depth[a], step.depth[b])
+            and step.volume[a] == step.volume[b]
+            and step.archard_volume[a] == step.archard_volume[b])
+
+
 def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
 
     g.attrs["distance"] = step.distance
@@ -320,12 +349,7 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
                  f"radial wear depth, mean of the {group} wheels", (y,))
         w.attrs[f"volume_{group}"] = step.volume[group]
         w.attrs[f"archard_volume_{group}"] = step.archard_volume[group]
-    wheels = w.create_group("wheels")
-    for wheel_id in WHEEL_IDS:
-        _dataset(wheels, wheel_id, step.depth[wheel_id], "m",
-                 f"radial wear depth of wheel {wheel_id}", (y,))
-        wheels[wheel_id].attrs["volume"] = step.volume[wheel_id]
-        wheels[wheel_id].attrs["archard_volume"] = step.archard_volume[wheel_id]
+    _write_wheel_depths(w.create_group("wheels"), step, y)
     _write_regions(w, step, case)
     prof = g.create_group("profiles")
     for group in GROUPS:
