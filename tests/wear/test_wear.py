@@ -6,11 +6,19 @@ import math
 
 import numpy as np
 import pytest
+from reference_data import DATA
 
 from wearsim.contact.fastsim import CELL_PRESSURE, fastsim_cells_nb, hertz_cell_pressure_nb
 from wearsim.contact.kalker import creep_coefficients
 from wearsim.conventions import wheel_groups
-from wearsim.profiles.profile import Profile, flange_metrics, s1002, worn_profile
+from wearsim.profiles.files import read_profile
+from wearsim.profiles.profile import (
+    Profile,
+    _ParametricCurve,
+    flange_metrics,
+    s1002,
+    worn_profile,
+)
 from wearsim.wear.laws import (
     WEAR_REGIONS,
     WearMap,
@@ -240,3 +248,36 @@ def test_worn_profile_removes_the_volume():
     inner = np.abs(moved.y) < 0.04
     np.testing.assert_allclose(moved.z[inner], moved.y[inner] - 2 * w * math.cos(math.pi / 4),
                                atol=1e-9)
+
+
+def test_a_sharp_step_worn_into_the_flange_face_keeps_the_flange():
+    """The network's inner wheels after 349 steps (15 198 km, tests/data/profiles): a step
+    worn into the flange face at y = 41.55 mm rises 0.6 mm in one 0.05 mm interval (85°,
+    between chords of 49 to 70°). The cubic parametric spline through the points turns past
+    vertical inside that interval (90.09°), and its longest graph ended at 41.57 mm: the
+    worn profile lost its flange and the run stopped ("no measurable flange"). Joined by
+    monotone cubics, the profile worn by no depth is the profile itself: the same points
+    and the flange measures of its own z(y) spline (flange_metrics, independent of the
+    parametric curve) within 1 nm."""
+    wheel = read_profile(DATA / "profiles" / "s1002_worn_network_elastic_15198km_inner.csv")
+    assert _ParametricCurve.through(wheel.y, wheel.z).graph(89.9)[2] < 0.0416  # the cut
+    y = lateral_grid(0.045, 5e-5)
+    worn = worn_profile(wheel, y, np.zeros_like(y))
+    np.testing.assert_array_equal(worn.y, wheel.y)
+    np.testing.assert_allclose(worn.z, wheel.z, rtol=0.0, atol=1e-12)
+    before, after = flange_metrics(wheel), flange_metrics(worn)
+    for name in ("sh", "sd", "qr"):
+        assert getattr(after, name) == pytest.approx(getattr(before, name), abs=1e-9)
+
+
+def test_a_vertical_step_in_a_profile_is_a_fold():
+    """A step of 1 mm within 1 nm of y (vertical, whatever the interpolation): the worn
+    profile cannot be a graph z(y) over its whole width, so it is a fold (ValueError, which
+    the step length halves), not a profile cut short."""
+    y = np.linspace(-0.05, 0.05, 1001)
+    z = np.where(y > 0.0, 1e-3, 0.0)
+    y = y + np.where(y > 0.0, 1e-9 - 1e-4, 0.0)  # the point after 0 comes 1 nm after it
+    keep = np.concatenate(([True], np.diff(y) > 0))
+    line = Profile(kind="wheel", y=y[keep], z=z[keep])
+    with pytest.raises(ValueError, match="steeper than vertical"):
+        worn_profile(line, line.y, np.full(line.y.size, 1e-6))

@@ -40,7 +40,7 @@ from numbers import Real
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import BSpline, make_interp_spline, make_smoothing_spline
+from scipy.interpolate import BSpline, PchipInterpolator, make_interp_spline, make_smoothing_spline
 from scipy.optimize import brentq, minimize_scalar
 
 from wearsim.errors import InputError
@@ -469,13 +469,23 @@ class _ParametricCurve:
     :meth:`graph` returns the single-valued part as a vectorised ``z(y)``.
     """
 
-    def __init__(self, s: np.ndarray, ys: BSpline, zs: BSpline):
+    def __init__(self, s: np.ndarray, ys: BSpline | PchipInterpolator,
+                 zs: BSpline | PchipInterpolator):
         self.s, self.ys, self.zs = s, ys, zs
 
     @classmethod
     def through(cls, y: np.ndarray, z: np.ndarray) -> _ParametricCurve:
         s = _chord_length(y, z)
         return cls(s, make_interp_spline(s, y, k=3), make_interp_spline(s, z, k=3))
+
+    @classmethod
+    def monotone_through(cls, y: np.ndarray, z: np.ndarray) -> _ParametricCurve:
+        """Through the points by piecewise cubics that keep each coordinate monotone
+        between them (PCHIP, Fritsch & Carlson 1980): where ``y`` rises from point to
+        point, ``y(s)`` rises all along, so the curve never turns past vertical between
+        points that do not."""
+        s = _chord_length(y, z)
+        return cls(s, PchipInterpolator(s, y), PchipInterpolator(s, z))
 
     def graph(self, max_slope_deg: float):
         """``(z_of_y, y_first, y_last)`` on the longest run flatter than ``max_slope_deg``."""
@@ -634,6 +644,8 @@ def worn_rail_profile(rail: Profile, y: ArrayLike, depth: ArrayLike) -> Profile:
     return _worn(rail, y, depth, -1.0)
 
 
+_END_CUT = 1e-3      # m: the most of a profile's ends the graph of the worn points may cut
+#                     (the near-vertical end of the flange back: 0.05 µm on S1002)
 NORMAL_CUTOFF = 1e-3  # m: the worn points move along the normal of the profile smoothed so
 _NORMAL_STEP = 2e-5   # m: chord-length step of that smoothing
 
@@ -676,6 +688,14 @@ def _worn(p: Profile, y: ArrayLike, depth: ArrayLike, material_side: float) -> P
         raise ValueError("the wear depth folds the profile over itself; take shorter wear "
                          "steps (run.max_depth)")
     z_of_y, y0, y1 = _ParametricCurve.through(y_new, z_new).graph(89.9)
+    if max(y0 - y_new[0], y_new[-1] - y1) > _END_CUT:
+        # the cubic spline turns past vertical between points that do not (a sharp step worn
+        # into a flange face, e.g. 85 deg between 65 deg chords), and its longest graph
+        # would drop the rest of the profile: join the points by monotone cubics instead
+        z_of_y, y0, y1 = _ParametricCurve.monotone_through(y_new, z_new).graph(89.9)
+        if max(y0 - y_new[0], y_new[-1] - y1) > _END_CUT:
+            raise ValueError("the wear cuts a step steeper than vertical into the profile; "
+                             "take shorter wear steps (run.max_depth)")
     y_out = np.clip(p.y, y0, y1)
     keep = np.concatenate(([True], np.diff(y_out) > 0.0))
     y_out = y_out[keep]
