@@ -256,18 +256,40 @@ def test_a_sharp_step_worn_into_the_flange_face_keeps_the_flange():
     between chords of 49 to 70°). The cubic parametric spline through the points turns past
     vertical inside that interval (90.09°), and its longest graph ended at 41.57 mm: the
     worn profile lost its flange and the run stopped ("no measurable flange"). Joined by
-    monotone cubics, the profile worn by no depth is the profile itself: the same points
-    and the flange measures of its own z(y) spline (flange_metrics, independent of the
-    parametric curve) within 1 nm."""
+    monotone cubics, the profile worn by no depth keeps every point, and away from the
+    rounded bend (below) every height, within 1 nm."""
     wheel = read_profile(DATA / "profiles" / "s1002_worn_network_elastic_15198km_inner.csv")
     assert _ParametricCurve.through(wheel.y, wheel.z).graph(89.9)[2] < 0.0416  # the cut
     y = lateral_grid(0.045, 5e-5)
     worn = worn_profile(wheel, y, np.zeros_like(y))
     np.testing.assert_array_equal(worn.y, wheel.y)
-    np.testing.assert_allclose(worn.z, wheel.z, rtol=0.0, atol=1e-12)
+    away = np.abs(wheel.y - 0.041) > 3e-3
+    np.testing.assert_allclose(worn.z[away], wheel.z[away], rtol=0.0, atol=1e-12)
+    flange_metrics(worn)  # measurable
+
+
+def test_a_bend_sharper_than_a_millimetre_is_rounded_keeping_the_area():
+    """The same profile: the sharpest bend of its flange face has a radius of 0.40 mm (the
+    chord turns by 20° in 0.05 mm), grown from 2.2 mm over 3000 km of updates; new S1002's
+    sharpest is 10.4 mm. The update rounds it to at least RADIUS_MIN (1 mm) by smoothing
+    along the profile near it: the area under the profile stays within 0.05 mm² (a step's
+    wear there is about 1 mm²), Sd and qR move by under 0.01 mm, and the profile is
+    unchanged more than 4 mm from the bend and wherever no bend is as sharp (new S1002)."""
+    from wearsim.profiles.profile import RADIUS_MIN, _rounded, grid_radius
+
+    wheel = read_profile(DATA / "profiles" / "s1002_worn_network_elastic_15198km_inner.csv")
+    assert grid_radius(wheel.y, wheel.z).min() == pytest.approx(4.0e-4, abs=1e-5)
+    y = lateral_grid(0.045, 5e-5)
+    worn = worn_profile(wheel, y, np.zeros_like(y))
+    assert grid_radius(worn.y, worn.z).min() >= RADIUS_MIN
+    assert abs(np.trapezoid(worn.z - wheel.z, wheel.y)) < 5e-8  # m²
     before, after = flange_metrics(wheel), flange_metrics(worn)
-    for name in ("sh", "sd", "qr"):
-        assert getattr(after, name) == pytest.approx(getattr(before, name), abs=1e-9)
+    assert abs(after.sd - before.sd) < 1e-5 and abs(after.qr - before.qr) < 1e-5
+    changed = wheel.y[worn.z != wheel.z]
+    assert changed.min() > 0.0372 and changed.max() < 0.0456
+    new = s1002()
+    assert grid_radius(new.y, new.z).min() == pytest.approx(10.44e-3, rel=1e-3)
+    assert _rounded(new.y, new.z) is new.z  # nothing to round: the update's own numbers
 
 
 def test_a_vertical_step_in_a_profile_is_a_fold():

@@ -699,7 +699,60 @@ def _worn(p: Profile, y: ArrayLike, depth: ArrayLike, material_side: float) -> P
     y_out = np.clip(p.y, y0, y1)
     keep = np.concatenate(([True], np.diff(y_out) > 0.0))
     y_out = y_out[keep]
-    return _replace(p, y_out, z_of_y(y_out), source=_join(p.source, "worn"))
+    return _replace(p, y_out, _rounded(y_out, z_of_y(y_out)), source=_join(p.source, "worn"))
+
+
+RADIUS_MIN = 1e-3  # m: the sharpest bend a worn profile keeps from one update to the next
+
+
+def grid_radius(y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Radius of curvature of a profile at its interior points (m): the turn of the chord
+    from one interval to the next over their mean length; new S1002: 10.4 mm at the least."""
+    chord = np.hypot(np.diff(y), np.diff(z))
+    turn = np.abs(np.diff(np.arctan2(np.diff(z), np.diff(y))))
+    with np.errstate(divide="ignore"):
+        return 0.5 * (chord[1:] + chord[:-1]) / turn
+
+
+def _rounded(y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``z`` with the bends sharper than :data:`RADIUS_MIN` rounded: near them (within
+    1 mm and 3 σ, tapered over 1 mm more) the profile smoothed along its length by a
+    Gaussian of σ = 0.1 mm, doubled up to 0.8 mm until none is left; elsewhere ``z``
+    itself, bit for bit.
+
+    Why: on a steep flange face the update's grid-scale error grows from step to step,
+    slowly and then fast. On the network's inner wheels the sharpest bend of the face
+    went from 2.2 mm (12 000 km) to 0.4 mm at 15 198 km, a step of 0.6 mm in one 0.05 mm
+    interval, and 0.28 mm 400 km later; no worn wheel keeps a bend so sharp.
+    """
+    sharp = y[1:-1][grid_radius(y, z) < RADIUS_MIN]
+    if sharp.size == 0:
+        return z
+    out = z
+    for sigma in (1e-4, 2e-4, 4e-4, 8e-4):
+        near = np.min(np.abs(y[:, None] - sharp[None, :]), axis=1)
+        inner = max(1e-3, 3.0 * sigma)
+        taper = np.clip((inner + 1e-3 - near) / 1e-3, 0.0, 1.0)
+        taper = np.sin(0.5 * np.pi * taper) ** 2
+        out = z + taper * (_arc_smoothed(y, z, sigma) - z)
+        if not np.any(grid_radius(y, out) < RADIUS_MIN):
+            break
+    return out
+
+
+def _arc_smoothed(y: np.ndarray, z: np.ndarray, sigma: float) -> np.ndarray:
+    """``z`` on the grid ``y`` of the profile smoothed along its chord length by a Gaussian
+    of ``sigma`` (m), resampled every :data:`_NORMAL_STEP` first; where the smoothed curve
+    does not rise in y (a vertical end), ``z`` itself."""
+    from scipy.ndimage import gaussian_filter1d
+
+    s = _chord_length(y, z)
+    su = np.arange(0.0, s[-1] + 0.5 * _NORMAL_STEP, _NORMAL_STEP)
+    ys = gaussian_filter1d(np.interp(su, s, y), sigma / _NORMAL_STEP, mode="nearest")
+    zs = gaussian_filter1d(np.interp(su, s, z), sigma / _NORMAL_STEP, mode="nearest")
+    rising = np.concatenate(([True], np.diff(ys) > 0.0))
+    return np.where((y > ys[rising][0]) & (y < ys[rising][-1]),
+                    np.interp(y, ys[rising], zs[rising]), z)
 
 
 @dataclass(frozen=True)
