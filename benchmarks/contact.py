@@ -7,11 +7,11 @@ first; each figure is the best of a few repeats. Run: ``python benchmarks/contac
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numba as nb
 import numpy as np
+from _quick import quick_run
 
 from wearsim.contact.creep_table import build_creep_table, creep_table_forces_nb
 from wearsim.contact.fastsim import _batch, fastsim_totals_nb
@@ -103,12 +103,7 @@ def table_versus_direct(scale: float, count: int = 200_000, repeats: int = 3):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="one repeat of the smallest sizes: only checks that the script runs")
-    quick = parser.parse_args().quick
-    if quick:
-        print("quick run: the figures only show that the script runs")
+    quick = quick_run(__doc__, "one repeat of the smallest sizes")
     repeats = 1 if quick else 3
     contacts, hertz = (1000, 1000) if quick else (200_000, 100_000)
     sizes, batches, cells = ((16,), (16,), 1.0) if quick else ((16, 24, 50), (16, 10_000), 3e7)

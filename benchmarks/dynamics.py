@@ -12,9 +12,10 @@ Single-threaded (numba without parallel loops).
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
+
+from _quick import quick_run
 
 from wearsim.case.schema import load_case
 from wearsim.case.translate import model_from_case
@@ -39,12 +40,7 @@ def _timed(model, duration, h, out) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="one run of each: only checks that the script runs")
-    quick = parser.parse_args().quick
-    if quick:
-        print("quick run: the figures only show that the script runs")
+    quick = quick_run(__doc__, "one run of each")
     repeat = 1 if quick else 3
     print(f"case {CASE.name}: 280 m, R 500 m, 150 km/h (best of {repeat}, one core)")
     print(f"{'settings':48s} {'simulated s':>11s} {'wall s':>8s} {'ratio':>7s}")

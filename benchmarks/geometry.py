@@ -8,11 +8,11 @@ look-up from compiled code, and the ratio to the issue's aim (0.2 s per table on
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numba as nb
 import numpy as np
+from _quick import quick_run
 
 from wearsim.contact.geometry import (
     WheelsetOnTrack,
@@ -34,12 +34,7 @@ def _many_lookups(points, wheelset, dy0, ddy, positions, out_p, out_w):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="one repeat, few look-ups: only checks that the script runs")
-    quick = parser.parse_args().quick
-    if quick:
-        print("quick run: the figures only show that the script runs")
+    quick = quick_run(__doc__, "one repeat, few look-ups")
     repeats, lookups = (1, 1000) if quick else (5, 1_000_000)
     nb.set_num_threads(1)
     wheel, rail = s1002(), uic60()

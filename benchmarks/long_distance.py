@@ -16,12 +16,13 @@ nor the maximum step applies). Aim: under 10 minutes for 200 000 km.
 
 from __future__ import annotations
 
-import argparse
 import resource
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _quick import LINE, parser_with_quick
 
 CASE = Path(__file__).resolve().parents[1] / "cases" / "network.yaml"
 
@@ -52,15 +53,13 @@ def smoothness(path: Path) -> dict[str, float]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = parser_with_quick(__doc__, "one step into a temporary folder")
     parser.add_argument("--output", default="network.h5", help="result file (replaced)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         help="case override, as wearsim run --set")
-    parser.add_argument("--quick", action="store_true", help="one step into a temporary folder: "
-                        "only checks that the script runs")
     args = parser.parse_args()
     if args.quick:
-        print("quick run: the figures only show that the script runs")
+        print(LINE)
         with tempfile.TemporaryDirectory() as folder:
             measure(Path(folder) / Path(args.output).name,
                     ["run.until.distance=1000", *args.overrides])

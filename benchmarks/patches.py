@@ -21,11 +21,11 @@ of 12 cells) and the tables on a 1 mm grid, only to check that the script runs.
 
 from __future__ import annotations
 
-import argparse
 import functools
 import time
 
 import numpy as np
+from _quick import quick_run
 
 from wearsim.contact.fastsim import CELL_FIELDS, flexibilities_nb
 from wearsim.contact.geometry import WheelsetOnTrack, contact_table, displacement_grid
@@ -79,11 +79,7 @@ def _kernels(over, setup, dy, roll, z, patch, m, n, epsilon, rate=_rate):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="one call of each, the fewest cases: only checks that the script runs")
-    if parser.parse_args().quick:
-        print("quick run: the figures only show that the script runs")
+    if quick_run(__doc__, "one call of each, the fewest cases"):
         patch_rates((3e-3,), ((12, 12),), functools.partial(_rate, repeats=1, min_time=0.0))
         tables(repeats=1, dy_step=1e-3)
     else:

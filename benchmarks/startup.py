@@ -24,7 +24,6 @@ then only show that the script runs).
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -32,6 +31,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from _quick import LINE, parser_with_quick
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "r500.yaml"
@@ -132,12 +133,10 @@ def installed_first_run(folder: Path) -> dict[str, float]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="once each, no install, the "
-                        "kernels as cached: only checks that the script runs")
+    parser = parser_with_quick(__doc__, "once each, no install, the kernels as cached")
     quick = parser.parse_args().quick
     if quick:
-        print("quick run: the figures only show that the script runs (no install into a new "
+        print(f"{LINE} (no install into a new "
               "environment; the run 'without compiled kernels' uses numba's cache as it is)")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     version = best_wall([sys.executable, "-m", "wearsim.cli", "--version"], 1 if quick else 5)

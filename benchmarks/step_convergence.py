@@ -20,13 +20,13 @@ compared at 1 km, only to check that the script runs.
 
 from __future__ import annotations
 
-import argparse
 import math
 import tempfile
 from pathlib import Path
 
 import h5py
 import numpy as np
+from _quick import LINE, parser_with_quick
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -131,7 +131,7 @@ def print_crossings(runs, labels, key, values) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = parser_with_quick(__doc__, "runs of one step in a temporary folder")
     parser.add_argument("--case", default=str(ROOT / "cases" / "r500.yaml"))
     parser.add_argument("--km", default="25,50,100", help="mileages of the comparison, km")
     parser.add_argument("--max-depth", type=float, default=1e-4, help="m")
@@ -149,11 +149,9 @@ def main() -> None:
                         "crossing by the outer wheels is compared, e.g. 10.0,9.5")
     parser.add_argument("--sd", default="", help="flange thicknesses (mm) whose mileage of "
                         "crossing by the outer wheels is compared, e.g. 32.3,32.2")
-    parser.add_argument("--quick", action="store_true", help="runs of one step in a temporary "
-                        "folder: only checks that the script runs")
     args = parser.parse_args()
     if args.quick:
-        print("quick run: the figures only show that the script runs")
+        print(LINE)
         # one step; an outer Sd that step crosses (new: 32.5 mm), for the crossings' line
         args.until_km, args.km, args.sd = 1.0, "1", "32.4995"
         with tempfile.TemporaryDirectory() as folder:

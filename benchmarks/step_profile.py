@@ -21,11 +21,12 @@ that the script runs.
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import cProfile
 import pstats
 from pathlib import Path
+
+from _quick import LINE, parser_with_quick
 
 from wearsim.case.schema import load_case
 from wearsim.study.runner import initial_profiles, wear_step
@@ -85,16 +86,14 @@ def profile_step(case_path: Path, creep_forces: str, wheel: str | None = None,
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = parser_with_quick(__doc__, "no warm-up step")
     parser.add_argument("--case", type=Path, default=CASE)
     parser.add_argument("--wheel", default=None, help="wheel profile file for all wheels")
     parser.add_argument("--modes", default="direct,table", help="contact.creep_forces values")
     parser.add_argument("--blas-threads", type=int, default=1)
-    parser.add_argument("--quick", action="store_true",
-                        help="no warm-up step: only checks that the script runs")
     args = parser.parse_args()
     if args.quick:
-        print("quick run: the figures only show that the script runs")
+        print(LINE)
     modes = args.modes.split(",")
     rows = {mode: profile_step(args.case, mode, args.wheel, args.blas_threads, not args.quick)
             for mode in modes}

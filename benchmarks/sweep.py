@@ -11,10 +11,11 @@ runs (``wear.m=8`` only), only to check that the script runs.
 
 from __future__ import annotations
 
-import argparse
 import tempfile
 import time
 from pathlib import Path
+
+from _quick import LINE, parser_with_quick
 
 from wearsim.study.sweep import plan_sweep, run_sweep
 
@@ -33,16 +34,14 @@ def timed(sweep, directory: Path, workers: int) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = parser_with_quick(__doc__, "once each, two runs")
     parser.add_argument("--steps", type=int, default=1, help="wear steps per run")
     parser.add_argument("--workers", type=int, default=2, help="parallel workers")
     parser.add_argument("--repeat", type=int, default=2,
                         help="measurements of each, alternating; the fastest is kept")
-    parser.add_argument("--quick", action="store_true",
-                        help="once each, two runs: only checks that the script runs")
     args = parser.parse_args()
     if args.quick:
-        print("quick run: the figures only show that the script runs")
+        print(LINE)
         args.repeat = 1
     sweep = plan_sweep(CASE, ("wear.m=8" if args.quick else "wear.m=8,12",
                               "contact.friction=0.3,0.5", f"run.steps={args.steps}"))

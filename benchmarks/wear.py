@@ -29,13 +29,13 @@ one step, only to check that the script runs (its figures mean nothing).
 
 from __future__ import annotations
 
-import argparse
 import tempfile
 import time
 from pathlib import Path
 
 import numba as nb
 import numpy as np
+from _quick import LINE, parser_with_quick
 
 from wearsim.case.schema import load_case
 from wearsim.study.runner import initial_profiles, run_case, section_pool, wear_step
@@ -168,17 +168,15 @@ def prediction(steps: int, history: str) -> tuple[float, float, float]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = parser_with_quick(__doc__, "once each, no network steps, a one-step prediction")
     parser.add_argument("--no-prediction", action="store_true",
                         help="one step per pipeline and the parallel steps, no prediction")
     parser.add_argument("--history", default="last", help="run.keep_history of the prediction")
     parser.add_argument("--table", action="store_true",
                         help="the steps, then creep forces direct / table")
-    parser.add_argument("--quick", action="store_true", help="once each, no network steps, a "
-                        "one-step prediction: only checks that the script runs")
     args = parser.parse_args()
     if args.quick:
-        print("quick run: the figures only show that the script runs (the network's steps "
+        print(f"{LINE} (the network's steps "
               "left out)")
     repeats = 1 if args.quick else 3
     nb.set_num_threads(1)

@@ -11,10 +11,10 @@ the first row, and the flange and tread peaks of the outer group's depth (µm).
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
+from _quick import quick_run
 
 from wearsim.case.schema import load_case
 from wearsim.case.translate import model_from_case
@@ -43,12 +43,7 @@ def _overrides(template: list[str], value) -> list[str]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="R500 and one value per parameter: only checks that the script runs")
-    quick = parser.parse_args().quick
-    if quick:
-        print("quick run: the figures only show that the script runs")
+    quick = quick_run(__doc__, "R500 and one value per parameter")
     for name in ("r500",) if quick else ("r500", "r1000"):
         case = load_case(CASES / f"{name}.yaml")
         model, _, duration = model_from_case(case)

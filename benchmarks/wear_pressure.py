@@ -12,8 +12,9 @@ the outer volume against the hardness H from 2.4 to 3.3 GPa.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
+
+from _quick import quick_run
 
 from wearsim.case.schema import load_case
 from wearsim.case.translate import model_from_case
@@ -35,12 +36,7 @@ def _shares(region_volume) -> str:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="one hardness: only checks that the script runs")
-    quick = parser.parse_args().quick
-    if quick:
-        print("quick run: the figures only show that the script runs")
+    quick = quick_run(__doc__, "one hardness")
     sims = {}
     for name in TRACKS:
         case = load_case(CASES / f"{name}.yaml")

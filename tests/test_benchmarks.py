@@ -14,7 +14,7 @@ import sys
 import pytest
 from reference_data import REPO_ROOT
 
-SCRIPTS = sorted((REPO_ROOT / "benchmarks").glob("*.py"))
+SCRIPTS = sorted(p for p in (REPO_ROOT / "benchmarks").glob("*.py") if not p.name.startswith("_"))
 
 
 def test_the_benchmarks_are_found():
