@@ -661,15 +661,23 @@ def _smoothed_normal(p: Profile) -> tuple[np.ndarray, np.ndarray]:
     it from step to step (on S1002's 70° face 0.1 mm steps fold the profile within about
     25 updates). The smoothed normal removes the same area to first order and does not
     feed the ripple back."""
-    from scipy.ndimage import gaussian_filter1d
-
-    s = _chord_length(p.y, p.z)
-    su = np.arange(0.0, s[-1] + 0.5 * _NORMAL_STEP, _NORMAL_STEP)
-    sigma = NORMAL_CUTOFF * math.sqrt(2.0 * math.log(2.0)) / (2.0 * math.pi) / _NORMAL_STEP
-    ys = gaussian_filter1d(np.interp(su, s, p.y), sigma, mode="nearest")
-    zs = gaussian_filter1d(np.interp(su, s, p.z), sigma, mode="nearest")
+    sigma = NORMAL_CUTOFF * math.sqrt(2.0 * math.log(2.0)) / (2.0 * math.pi)
+    s, su, ys, zs = _smoothed_along(p.y, p.z, sigma)
     angle = np.interp(s, su, np.arctan2(np.gradient(zs, su), np.gradient(ys, su)))
     return np.cos(angle), np.sin(angle)
+
+
+def _smoothed_along(y: np.ndarray, z: np.ndarray, sigma: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The profile's chord length ``s`` at its points, and ``y, z`` resampled every
+    :data:`_NORMAL_STEP` of it (at ``su``) and smoothed by a Gaussian of ``sigma`` (m)."""
+    from scipy.ndimage import gaussian_filter1d
+
+    s = _chord_length(y, z)
+    su = np.arange(0.0, s[-1] + 0.5 * _NORMAL_STEP, _NORMAL_STEP)
+    ys = gaussian_filter1d(np.interp(su, s, y), sigma / _NORMAL_STEP, mode="nearest")
+    zs = gaussian_filter1d(np.interp(su, s, z), sigma / _NORMAL_STEP, mode="nearest")
+    return s, su, ys, zs
 
 
 def _worn(p: Profile, y: ArrayLike, depth: ArrayLike, material_side: float) -> Profile:
@@ -729,8 +737,8 @@ def _rounded(y: np.ndarray, z: np.ndarray) -> np.ndarray:
     if sharp.size == 0:
         return z
     out = z
+    near = np.min(np.abs(y[:, None] - sharp[None, :]), axis=1)
     for sigma in (1e-4, 2e-4, 4e-4, 8e-4):
-        near = np.min(np.abs(y[:, None] - sharp[None, :]), axis=1)
         inner = max(1e-3, 3.0 * sigma)
         taper = np.clip((inner + 1e-3 - near) / 1e-3, 0.0, 1.0)
         taper = np.sin(0.5 * np.pi * taper) ** 2
@@ -742,14 +750,9 @@ def _rounded(y: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 def _arc_smoothed(y: np.ndarray, z: np.ndarray, sigma: float) -> np.ndarray:
     """``z`` on the grid ``y`` of the profile smoothed along its chord length by a Gaussian
-    of ``sigma`` (m), resampled every :data:`_NORMAL_STEP` first; where the smoothed curve
-    does not rise in y (a vertical end), ``z`` itself."""
-    from scipy.ndimage import gaussian_filter1d
-
-    s = _chord_length(y, z)
-    su = np.arange(0.0, s[-1] + 0.5 * _NORMAL_STEP, _NORMAL_STEP)
-    ys = gaussian_filter1d(np.interp(su, s, y), sigma / _NORMAL_STEP, mode="nearest")
-    zs = gaussian_filter1d(np.interp(su, s, z), sigma / _NORMAL_STEP, mode="nearest")
+    of ``sigma`` (m) (:func:`_smoothed_along`); where the smoothed curve does not rise in
+    y (a vertical end), ``z`` itself."""
+    _, _, ys, zs = _smoothed_along(y, z, sigma)
     rising = np.concatenate(([True], np.diff(ys) > 0.0))
     return np.where((y > ys[rising][0]) & (y < ys[rising][-1]),
                     np.interp(y, ys[rising], zs[rising]), z)

@@ -303,8 +303,8 @@ def _drop_histories(steps: h5py.Group) -> None:
 def _write_wheel_depths(wheels: h5py.Group, step, y: h5py.Dataset) -> None:
     """Each wheel's depth and volumes; a wheel whose depth and volumes are those of a wheel
     written before, bit for bit, is a second name (hard link) of that wheel's dataset. With
-    ``run.directions: both`` each wheel wears as its partner (docs/methods.md §10), and the
-    partners' depths were half the size of a step in the file."""
+    ``run.directions: both`` each wheel wears as its partner (docs/methods.md §10): the
+    eight depths, four of them twice, took about 40 % of a network step in the file."""
     names: dict[str, list[str]] = {}
     for wheel_id in WHEEL_IDS:
         twin = next((k for k in names if _same_wear(step, k, wheel_id)), None)
