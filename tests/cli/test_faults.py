@@ -26,7 +26,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from h5_digest import holds_reference
+from fingerprint import holds_reference
 from reference_data import REPO_ROOT
 
 from wearsim.case.schema import load_case
