@@ -257,6 +257,9 @@ def test_layout_and_no_silent_overwrite(tmp_path, capsys):
         assert h["time"].attrs["unit"] == "s" and h["distance"].shape == h["time"].shape
         assert h["111l/N"].ndim == 2
         assert f.attrs["software"].startswith("wearsim ")
+        # what made the numbers: the libraries whose last digits steer a long run's path
+        assert f"numpy {np.__version__}" in f.attrs["environment"]
+        assert "numba " in f.attrs["environment"] and "Python 3." in f.attrs["environment"]
         assert "wear.m" in f["parameters"].attrs and f["parameters"].attrs["wear.m"] == 50
         assert "track" in f["case"].attrs["yaml"]
         m = f["steps/0001/metrics"]

@@ -241,11 +241,32 @@ def create_run_file(path: str | Path, case, profiles: dict[str, Profile],
     return path
 
 
+def environment() -> str:
+    """Python, the numerical libraries and the platform that ran (for a run file's header).
+
+    A run is deterministic on one machine, but past the first wear bursts of a long
+    prediction the last digits of another processor or library version lead it another
+    way (docs/methods.md §10), so a run file says what made it.
+    """
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    parts = [f"Python {platform.python_version()}"]
+    for package in ("numpy", "scipy", "numba", "llvmlite", "h5py"):
+        try:
+            parts.append(f"{package} {version(package)}")
+        except PackageNotFoundError:  # pragma: no cover - every one is a dependency
+            parts.append(f"{package} ?")
+    parts.append(platform.platform())
+    return "; ".join(parts)
+
+
 def write_run_header(f: h5py.File, case, profiles: dict[str, Profile],
                      parameters: dict[str, Any]) -> None:
     """Everything of a run file but its steps, into the open (empty) file ``f``."""
     f.attrs["format"] = RUN_FORMAT
     f.attrs["software"] = f"wearsim {__version__}"
+    f.attrs["environment"] = environment()
     f.attrs["case_name"] = case.name
     f.attrs["wear_model"] = case.wear.model
     c = f.create_group("case")
