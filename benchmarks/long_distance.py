@@ -8,8 +8,11 @@ first EN 15313 reprofiling limit, and prints: the wall time, the peak resident m
 running distance reached, why the run stopped and the interpolated mileage to
 reprofiling, the step distances, and the smoothness figures (largest step-to-step
 rise of Sd and qR, largest ratio of consecutive step distances where neither a limit
-nor the maximum step applies). Aim: under 10 minutes for 200 000 km.
+nor the maximum step applies, and the pairs of steps more than 2x apart by what set the
+later one). Aim: under 10 minutes for 200 000 km.
 
+``--figures FILE`` prints the figures that do not need the run (all but the time and the
+memory) from an existing result file, e.g. one continued with ``wearsim run --resume``.
 ``--quick``: one step (``run.until.distance`` 1 km) into a temporary folder (the file name of
 ``--output``), only to check that the script runs.
 """
@@ -20,6 +23,7 @@ import resource
 import sys
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
 
 from _quick import LINE, parser_with_quick
@@ -33,7 +37,7 @@ def smoothness(path: Path) -> dict[str, float]:
     import numpy as np
 
     with h5py.File(path, "r") as f:
-        steps = [f["steps"][k] for k in sorted(f["steps"])]
+        steps = [f["steps"][k] for k in sorted(f["steps"]) if f["steps"][k].attrs.get("complete")]
         dist = np.array([float(g.attrs["distance"]) for g in steps])
         why = [str(g.attrs.get("limited_by", "")) for g in steps]
         out: dict[str, float] = {}
@@ -49,7 +53,30 @@ def smoothness(path: Path) -> dict[str, float]:
     ratios = [max(r, 1.0 / r) for r in free]
     out["ratio"] = max(ratios) if ratios else 1.0
     out["distances"] = dist
+    out["over_2"] = Counter(why[i + 1] for i in range(len(dist) - 1)
+                            if max(dist[i + 1] / dist[i], dist[i] / dist[i + 1]) > 2.0 + 1e-9)
     return out
+
+
+def print_figures(path: Path) -> None:
+    """The run's end, step distances and smoothness figures from its result file."""
+    from wearsim.results.runfile import read_run_end
+
+    end = read_run_end(path)
+    s = smoothness(path)
+    if end is None:  # interrupted, or still running
+        print(f"{len(s['distances'])} steps, {s['distances'].sum() / 1e3:.1f} km, not ended")
+    else:
+        mileage = (f"{end['reprofiling_distance'] / 1e3:.1f} km ({end['limit']})"
+                   if end["limit"] else "none reached")
+        print(f"{len(s['distances'])} steps, {end['distance'] / 1e3:.1f} km, stopped by "
+              f"{end['stopped_by']}; mileage to reprofiling {mileage}")
+    print("step distances (km): " + " ".join(f"{d / 1e3:.2f}" for d in s["distances"]))
+    print(f"largest rise per step: Sd {s['Sd_rise'] * 1e3:.4f} mm, qR {s['qR_rise'] * 1e3:.4f} mm;"
+          f" largest ratio of free consecutive steps {s['ratio']:.2f}")
+    causes = ", ".join(f"{why} {n}" for why, n in s["over_2"].most_common())
+    print(f"consecutive steps more than 2x apart: {sum(s['over_2'].values())} of "
+          f"{max(len(s['distances']) - 1, 0)} pairs (what set the later step: {causes or '-'})")
 
 
 def main() -> None:
@@ -57,8 +84,12 @@ def main() -> None:
     parser.add_argument("--output", default="network.h5", help="result file (replaced)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         help="case override, as wearsim run --set")
+    parser.add_argument("--figures", metavar="FILE", type=Path,
+                        help="print the figures of an existing run's result file (no run)")
     args = parser.parse_args()
-    if args.quick:
+    if args.figures is not None:
+        print_figures(args.figures)
+    elif args.quick:
         print(LINE)
         with tempfile.TemporaryDirectory() as folder:
             measure(Path(folder) / Path(args.output).name,
@@ -70,7 +101,6 @@ def main() -> None:
 def measure(path: Path, overrides: list[str]) -> None:
     """Run the case with ``overrides`` into ``path`` and print the figures."""
     from wearsim.case.schema import load_case
-    from wearsim.results.runfile import read_run_end
     from wearsim.study.runner import run_case
 
     # one core: the sections one after another in this process (the numbers are the same
@@ -87,17 +117,9 @@ def measure(path: Path, overrides: list[str]) -> None:
     run_case(case, path, force=True, report=report)
     wall = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
-    end = read_run_end(path)
-    s = smoothness(path)
     print(f"wall time {wall:.0f} s ({wall / 60:.1f} min; aim < 10 min for 200 000 km)")
     print(f"peak memory {peak:.0f} MB; result file {path.stat().st_size / 1e6:.1f} MB")
-    mileage = (f"{end['reprofiling_distance'] / 1e3:.1f} km ({end['limit']})" if end["limit"]
-               else "none reached")
-    print(f"{len(s['distances'])} steps, {end['distance'] / 1e3:.1f} km, stopped by "
-          f"{end['stopped_by']}; mileage to reprofiling {mileage}")
-    print("step distances (km): " + " ".join(f"{d / 1e3:.2f}" for d in s["distances"]))
-    print(f"largest rise per step: Sd {s['Sd_rise'] * 1e3:.4f} mm, qR {s['qR_rise'] * 1e3:.4f} mm;"
-          f" largest ratio of free consecutive steps {s['ratio']:.2f}")
+    print_figures(path)
 
 
 if __name__ == "__main__":
