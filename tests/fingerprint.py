@@ -130,10 +130,10 @@ def read_json_gz(path: Path) -> dict:
 def differences(stored: dict[str, dict], current: dict[str, dict], rtol: float = RTOL,
                 limit: int = 5) -> list[str]:
     """What differs between two sets of fingerprints beyond ``rtol`` (at most ``limit``
-    lines, the names missing or added first)."""
+    lines, the names missing or added first, then the others by name)."""
     out = [f"{name}: missing" for name in stored if name not in current]
     out += [f"{name}: not recorded" for name in current if name not in stored]
-    for name in stored.keys() & current.keys():
+    for name in sorted(stored.keys() & current.keys()):
         a, b = stored[name], current[name]
         if a["shape"] != b["shape"] or a.keys() != b.keys():
             out.append(f"{name}: shape {b['shape']} (recorded {a['shape']})")
@@ -150,7 +150,7 @@ def differences(stored: dict[str, dict], current: dict[str, dict], rtol: float =
             if worst > tol:
                 out.append(f"{name}: differs by {worst:.3g}, {worst / max(a['scale'], 1e-300):.2g}"
                            f" of its scale {a['scale']:.4g} (tolerance {rtol:g})")
-    return sorted(out)[:limit] if len(out) > limit else sorted(out)
+    return out[:limit]
 
 
 # The runs behind tests/data/run_fingerprints.json: (output below the folder, command
