@@ -91,8 +91,6 @@ BAD = [
      ["run", "c.yaml", "--quiet"], "output_step"),
     ("case-band-not-built", {"c.yaml": GOOD + "wear: {band: 0.03}\n"},
      ["run", "c.yaml", "--quiet"], "wear.band"),
-    ("case-kp-usfd", {"c.yaml": GOOD + "contact: {normal: kp}\nwear: {law: usfd}\n"},
-     ["run", "c.yaml", "--quiet"], "wear.law"),
     ("case-kp-rail-wear", {"c.yaml": GOOD + "contact: {normal: kp}\nwear: {rail: true}\n"},
      ["run", "c.yaml", "--quiet"], "wear.rail"),
     ("case-two-spins", {"c.yaml": GOOD + "simulation: {spin: [{wheelset: 1}, {wheelset: 1}]}\n"},

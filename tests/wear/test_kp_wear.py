@@ -1,4 +1,4 @@
-"""Archard wear on non-Hertzian patches rebuilt from the tables (contact.normal: kp and
+"""Archard and USFD wear on non-Hertzian patches rebuilt from the tables (contact.normal: kp and
 elastic_strips).
 
 Oracles:
@@ -173,11 +173,33 @@ def test_pipelines_on_kp_patches_match_the_hand_calculation(kp):
     assert centre == pytest.approx(reference, abs=5e-4)
 
 
-def test_kp_wear_refuses_the_usfd_law(kp):
-    """The KP wear has Archard's wear map only: another law is refused, not misused."""
+@pytest.mark.parametrize("dy", [0.0, 3e-3])
+def test_usfd_law_on_the_patch_area(kp, dy):
+    """USFD on a rebuilt patch (docs/methods.md §20): at full sliding (ξ = 0.1, μ = 0.3) the
+    frictional power is μ N V ξ, so Tγ = μ N ξ = 2400 N; on the patch area A of the patch
+    search (wearsim.contact.patch_search, at the same pose) x = Tγ / A lies in the severe
+    band, where the published function gives K = 55 µg m⁻¹ mm⁻² and dV/dt = 55e-3 A V / ρ
+    (Lewis & Dwyer-Joyce 2004), within 1 %; the strips' depths carry that volume."""
     from wearsim.wear.energy import UsfdLaw
 
-    *_, geo, table = kp
-    points, dys = _states(geo, 0.0, 5e4, 1e-3)
-    with pytest.raises(ValueError, match="Archard"):
-        kp_contact_wear(points, KPContacts((table,), dys), V, MATERIAL, UsfdLaw(), 20)
+    wheel, rail, setup, geo, table = kp
+    N, xi = 8e4, 0.1
+    points, dys = _states(geo, dy, N, xi)
+    law = UsfdLaw()
+    result = kp_contact_wear(points, KPContacts((table,), dys), V, MATERIAL, law, 50)
+    k = int(np.argmin(np.abs(geo.dy - dy)))
+    w = kp_approach_nb(table.wheel_force[1], table.approach, table.dy[0],
+                       table.dy[1] - table.dy[0], table.dy[k], N)
+    (patch,) = wheel_patches(WheelOverRail(wheel, rail, setup, 1), table.dy[k], geo.roll[k],
+                             geo.z_axle[k] + w, youngs_modulus=E, poisson_ratio=NU,
+                             m=table.m, n=table.n, epsilon=table.epsilon)
+    x = 0.3 * N * xi / (patch.area * 1e6)
+    assert law.x_mild < x < law.x_severe
+    rate = result.rate[0, 0, 1]
+    on = np.isfinite(result.y_ref[0, 0, 1])
+    assert on.sum() == 1
+    assert rate[on][0] == pytest.approx(55.0e-3 * patch.area * V / law.density, rel=0.01)
+    assert result.regions[0, 0, 1][on][0] == pytest.approx([0.0, rate[on][0], 0.0, 0.0])
+    arc = result.width[0, 0, 1] / result.cos_gamma[0, 0, 1]
+    per_passage = np.nansum(result.strips[0, 0, 1] * arc, axis=-1)
+    assert per_passage[on][0] == pytest.approx(rate[on][0] / V, rel=1e-9)

@@ -821,9 +821,6 @@ def _check_consistency(case: Case, where: _Where) -> None:
         where.fail("wear.band", f"got {case.wear.band:g} m: the studied band is recorded, but "
                    "no pipeline restricts the wear to it yet", f"{band:g} m (or leave it out)")
     normal = case.contact.normal
-    if normal != "hertz" and case.wear.law != "archard":
-        where.fail("wear.law", "the wear on non-Hertzian patches takes Archard's law only so "
-                   "far", f"archard with contact.normal = {normal}")
     if normal != "hertz" and case.wear.rail:
         where.fail("wear.rail", "rail wear runs on Hertz contact only so far",
                    f"false with contact.normal = {normal}")

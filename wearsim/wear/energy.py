@@ -18,7 +18,8 @@ are (the case can change every one of them) and clips K at zero.
 
 Tγ is the frictional power of the contact divided by the rolling speed,
 ``Tγ = Σ |τ| |v_slip| ΔA / V`` over the FASTSIM cells (N; equal to ``Fx υξ + Fy υη`` at
-full sliding without spin), and ``A = π a b`` the Hertz ellipse area. The law is applied
+full sliding without spin), and ``A = π a b`` the Hertz ellipse area (on a non-Hertzian
+patch, the area of its strips). The law is applied
 per contact, as the published function was measured (one Tγ/A per twin-disc contact);
 the contact's mass loss is then spread over the cells in proportion to each cell's
 frictional power, so that the depth across the patch follows where the work is done.
@@ -126,17 +127,30 @@ def usfd_wear_rate_nb(x, law):
 def usfd_cell_wear_nb(cells, a, b, V, law, out_strip_depth, out_band_rate):
     """USFD wear of one passage through a FASTSIM contact, per strip (docs/methods.md §20).
 
-    ``cells`` is the (9, m, n) field of :func:`wearsim.contact.fastsim.fastsim_cells_nb`.
-    The contact's frictional power ``P = Σ |τ| |v_slip| ΔA`` gives ``Tγ = P / V`` and
-    ``x = Tγ / (π a b)`` (in N/mm²); the contact wears the volume rate
-    ``dV/dt = K(x) · 1e-3 · π a b / ρ · V`` (m³/s), shared among the cells by their
-    frictional power. Strip i's ring loses ``Σ_j (dV/dt)_ij / (width V)`` in one passage
+    ``cells`` is the (9, m, n) field of :func:`wearsim.contact.fastsim.fastsim_cells_nb`
+    of a Hertz ellipse with semi-axes ``a``, ``b`` (m): :func:`usfd_strip_cell_wear_nb`
+    with strips of width 2b/m and the contact area ``A = π a b``. Fills
+    ``out_strip_depth`` (m,) [m] and ``out_band_rate`` (4,) [m³/s], returns dV/dt [m³/s].
+    """
+    m = cells.shape[1]
+    return usfd_strip_cell_wear_nb(cells, np.full(m, 2.0 * b / m), math.pi * a * b, V, law,
+                                   out_strip_depth, out_band_rate)
+
+
+@njit(cache=True)
+def usfd_strip_cell_wear_nb(cells, widths, area, V, law, out_strip_depth, out_band_rate):
+    """USFD wear of one passage through a patch of strips of widths ``widths`` (m,) [m]
+    and contact area ``area`` [m²] (docs/methods.md §20; a non-Hertzian patch, §19).
+
+    The contact's frictional power ``P = Σ |τ| |v_slip| ΔA`` over the cells gives
+    ``Tγ = P / V`` and ``x = Tγ / A`` (in N/mm²); the contact wears the volume rate
+    ``dV/dt = K(x) · 1e-3 · A / ρ · V`` (m³/s), shared among the cells by their
+    frictional power. Strip i's ring loses ``Σ_j (dV/dt)_ij / (width_i V)`` in one passage
     (m, normal to the surface), as in Archard's kernel. Fills ``out_strip_depth`` (m,)
     and ``out_band_rate`` (4,) (the rate in the contact's band, index 0..2), returns dV/dt.
     """
     m = cells.shape[1]
     n = cells.shape[2]
-    width = 2.0 * b / m
     out_band_rate[:] = 0.0
     out_strip_depth[:] = 0.0
     power = 0.0
@@ -147,13 +161,12 @@ def usfd_cell_wear_nb(cells, a, b, V, law, out_strip_depth, out_band_rate):
             w = tau * v * cells[8, i, j]
             out_strip_depth[i] += w
             power += w
-    if not power > 0.0:
+    if not (power > 0.0 and area > 0.0):
         out_strip_depth[:] = 0.0
         return 0.0
-    area = math.pi * a * b
     x = power / V / (area * 1e6)
     rate = usfd_wear_rate_nb(x, law) * 1e-3 * area / law[6] * V
     for i in range(m):
-        out_strip_depth[i] = rate * (out_strip_depth[i] / power) / (width * V)
+        out_strip_depth[i] = rate * (out_strip_depth[i] / power) / (widths[i] * V)
     out_band_rate[usfd_band_nb(x, law)] = rate
     return rate

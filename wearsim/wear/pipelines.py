@@ -47,7 +47,7 @@ from wearsim.contact.nonhertz import MAX_PATCHES, strip_fastsim_cells_nb
 from wearsim.conventions import SIDE_SIGN, WHEEL_IDS, wheel_groups
 from wearsim.dynamics.model import HISTORY_FIELDS, SimulationResult
 from wearsim.profiles.profile import Profile
-from wearsim.wear.energy import UsfdLaw, usfd_cell_wear_nb
+from wearsim.wear.energy import UsfdLaw, usfd_cell_wear_nb, usfd_strip_cell_wear_nb
 from wearsim.wear.laws import WEAR_REGIONS, WearMap, cell_wear_nb, strip_cell_wear_nb
 from wearsim.wear.postprocess import (
     Stat2Axes,
@@ -171,7 +171,7 @@ def _patch_flexibilities(patch, G, coeffs):
 
 @nb.njit(cache=True)
 def _kp_contacts_wear(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilon, e_star, m,
-                      n_kp, dy, side, N, y_slot, mu, G, coeffs, cx, cy, sp, V, n, law,
+                      n_kp, dy, side, N, y_slot, mu, G, coeffs, cx, cy, sp, V, n, law, usfd,
                       out_strips, out_regions, out_y, out_width, out_cos, out_ref):
     """:func:`_contacts_wear` on the Kik-Piotrowski patches of many wheels, rebuilt from a
     wheelset's table.
@@ -181,7 +181,8 @@ def _kp_contacts_wear(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilo
     ``dy`` and ``side``, per slot (nw, P) the normal force ``N``, the slot's rigid point on
     the wheel ``y_slot`` and the creepages; ``coeffs`` (4, R) Kalker's coefficients against
     a/b (:func:`_coefficient_grid`) for each patch's equivalent ellipse; ``n`` cells per
-    strip of FASTSIM. The wheel's patches carry the sum of its slots' N; each takes the
+    strip of FASTSIM; ``usfd``: ``law`` is the USFD function's (on the patch's own area),
+    else Archard's map. The wheel's patches carry the sum of its slots' N; each takes the
     creepages of its slot (:func:`_creep_slot`). Per patch (nw, MAX_PATCHES, ...) fills the
     strips' wear per passage, the regions' rates, the strips' wheel positions, lateral
     widths, cos γ (lateral over arc width) and the patch's load-weighted position on the
@@ -217,18 +218,24 @@ def _kp_contacts_wear(sl, sr, force, approach, dy_grid, roll, z_axle, b0, epsilo
             patch = patches[c]
             load = 0.0
             moment = 0.0
+            area = 0.0
             for j in range(m):
                 widths[j] = patch[2, j]
                 strip_load = patch[4, j] * patch[3, j] * patch[2, j]
                 load += strip_load
                 moment += strip_load * patch[0, j]
+                area += 2.0 * patch[3, j] * patch[2, j]
             if not load > 0.0:
                 continue
             L1, L2, L3 = _patch_flexibilities(patch, G, coeffs)
             strip_fastsim_cells_nb(patch[1], widths, patch[3], patch[4], mu, L1, L2, L3,
                                    cx[k, q], cy[k, q], sp[k, q], n, V, cells)
-            rate[k, c] = strip_cell_wear_nb(cells, widths, V, law, out_strips[k, c],
-                                            out_regions[k, c])
+            if usfd:
+                rate[k, c] = usfd_strip_cell_wear_nb(cells, widths, area, V, law,
+                                                     out_strips[k, c], out_regions[k, c])
+            else:
+                rate[k, c] = strip_cell_wear_nb(cells, widths, V, law, out_strips[k, c],
+                                                out_regions[k, c])
             lateral = abs(patch[0, m - 1] - patch[0, 0]) / (m - 1) if m > 1 else widths[0]
             out_ref[k, c] = moment / load
             for j in range(m):
@@ -343,13 +350,16 @@ class PatchWear(NamedTuple):
 
 
 def kp_contact_wear(points: np.ndarray, kp: KPContacts, speed: float, material: ContactMaterial,
-                    wear_map: WearMap, n: int, dy: np.ndarray | None = None) -> PatchWear:
-    """Archard wear of contact states ``points`` (S, 4, 2, P, F) on Kik-Piotrowski patches.
+                    wear_map: WearMap | UsfdLaw, n: int, dy: np.ndarray | None = None
+                    ) -> PatchWear:
+    """Wear of contact states ``points`` (S, 4, 2, P, F) on Kik-Piotrowski patches.
 
     ``dy`` (S, 4): the wheelsets' displacements of the states (default ``kp.dy``). Each
     wheel's patches are rebuilt at its Δy carrying the sum of its slots' N
     (:func:`wearsim.contact.kp_tables.kp_patches_nb`); the pressure is the patch's own
     (semi-elliptic per strip, docs/methods.md §19); ``m`` is the tables' strip count.
+    ``wear_map``: Archard's law with Jendel's map, or the USFD function applied to each
+    patch's Tγ and its own area (§20; the regions are then its bands).
     Results are per *patch* (axis of MAX_PATCHES in place of the slots): strip depths per
     passage (S, 4, 2, MAX_PATCHES, m) [m], volume rates (S, 4, 2, MAX_PATCHES) [m³/s],
     their split by region (..., 4), the strips' wheel positions [m], lateral widths [m]
@@ -357,9 +367,6 @@ def kp_contact_wear(points: np.ndarray, kp: KPContacts, speed: float, material: 
     wheel (S, 4, 2, MAX_PATCHES) [m]; NaN where there is no patch (:class:`PatchWear`,
     with the count of rebuilt wheels and of those whose strips did not settle).
     """
-    if not isinstance(wear_map, WearMap):
-        raise ValueError("the wear on Kik-Piotrowski patches takes the Archard wear map only "
-                         "(wear.law: archard) so far")
     dy = kp.dy if dy is None else dy
     S, W, _, P = points.shape[:4]
     m, C = kp.tables[0].m, MAX_PATCHES
@@ -389,7 +396,7 @@ def kp_contact_wear(points: np.ndarray, kp: KPContacts, speed: float, material: 
             np.ascontiguousarray(np.nan_to_num(pts[..., _F["creep_x"]])),
             np.ascontiguousarray(np.nan_to_num(pts[..., _F["creep_y"]])),
             np.ascontiguousarray(np.nan_to_num(pts[..., _F["spin"]])),
-            speed, n, law, *out)
+            speed, n, law, isinstance(wear_map, UsfdLaw), *out)
         rate[:, w] = r.reshape(S, 2, C)
         rebuilt, unsettled = rebuilt + int(done), unsettled + int(failed)
         for res, o in zip(results, out, strict=True):
