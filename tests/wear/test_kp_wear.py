@@ -203,3 +203,29 @@ def test_usfd_law_on_the_patch_area(kp, dy):
     arc = result.width[0, 0, 1] / result.cos_gamma[0, 0, 1]
     per_passage = np.nansum(result.strips[0, 0, 1] * arc, axis=-1)
     assert per_passage[on][0] == pytest.approx(rate[on][0] / V, rel=1e-9)
+
+
+def test_pipelines_on_kp_patches_with_the_usfd_law(kp):
+    """Both pipelines with ``kp`` and the USFD function: under full sliding (ξ = 0.05,
+    μ = 0.3) Tγ = μ N ξ = 750 N on a tread patch of more than 72 mm², so x = Tγ / A lies in
+    the mild band, where K A = 5.3 Tγ (µg/m, Lewis & Dwyer-Joyce 2004) whatever the area:
+    dV/dt = 5.3e-9 Tγ V / ρ, within 1 % over the run; Jendel's depth keeps that volume."""
+    from wearsim.wear.energy import UsfdLaw
+
+    wheel, rail, setup, geo, table = kp
+    N, xi = 5e4, 0.05
+    sim, dys = _sliding_history(geo, N, xi)
+    contacts = KPContacts((table,), dys)
+    law = UsfdLaw()
+    duration = sim.time.size * float(sim.time[1] - sim.time[0])
+    hand = 5.3e-9 * 0.3 * N * xi * V / law.density * duration
+    wheels = dict.fromkeys(WHEEL_IDS, wheel)
+    jendel = jendel_wear(sim, wheels, MATERIAL, law, m=20, n=40, kp=contacts)
+    axes = Stat2Axes(Fminx=-0.045, Fmaxx=0.045, Nintx=180, Fminy=-300e-9 / 8001,
+                     Fmaxy=300e-9, Ninty=4002)
+    persson = persson_wear(sim, wheels, MATERIAL, law, axes, n=40, kp=contacts)
+    assert jendel.archard_volume["111l"] == pytest.approx(
+        hand * (sim.distance[-1] / V) / duration, rel=0.01)
+    assert persson.archard_volume["111l"] == pytest.approx(hand, rel=0.01)
+    assert persson.region_volume["111l"][0] == pytest.approx(hand, rel=0.01)
+    assert jendel.volume["111l"] == pytest.approx(jendel.archard_volume["111l"], rel=0.02)
