@@ -11,6 +11,7 @@ rise of Sd and qR, largest ratio of consecutive step distances where neither a l
 nor the maximum step applies, and the pairs of steps more than 2x apart by what set the
 later one). Aim: under 10 minutes for 200 000 km.
 
+``--case cases/network_usfd.yaml`` runs the same network with the USFD wear function.
 ``--figures FILE`` prints the figures that do not need the run (all but the time and the
 memory) from an existing result file, e.g. one continued with ``wearsim run --resume``.
 ``--quick``: one step (``run.until.distance`` 1 km) into a temporary folder (the file name of
@@ -81,6 +82,7 @@ def print_figures(path: Path) -> None:
 
 def main() -> None:
     parser = parser_with_quick(__doc__, "one step into a temporary folder")
+    parser.add_argument("--case", type=Path, default=CASE, help="the network case")
     parser.add_argument("--output", default="network.h5", help="result file (replaced)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         help="case override, as wearsim run --set")
@@ -92,20 +94,20 @@ def main() -> None:
     elif args.quick:
         print(LINE)
         with tempfile.TemporaryDirectory() as folder:
-            measure(Path(folder) / Path(args.output).name,
+            measure(args.case, Path(folder) / Path(args.output).name,
                     ["run.until.distance=1000", *args.overrides])
     else:
-        measure(Path(args.output), args.overrides)
+        measure(args.case, Path(args.output), args.overrides)
 
 
-def measure(path: Path, overrides: list[str]) -> None:
-    """Run the case with ``overrides`` into ``path`` and print the figures."""
+def measure(case_path: Path, path: Path, overrides: list[str]) -> None:
+    """Run the case ``case_path`` with ``overrides`` into ``path`` and print the figures."""
     from wearsim.case.schema import load_case
     from wearsim.study.runner import run_case
 
     # one core: the sections one after another in this process (the numbers are the same
     # with run.workers > 1, the wall time is not)
-    case = load_case(CASE, ["run.workers=1", *overrides])
+    case = load_case(case_path, ["run.workers=1", *overrides])
 
     def report(step, seconds: float) -> None:
         m = step.metrics["outer"]

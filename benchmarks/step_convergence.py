@@ -13,7 +13,8 @@ limit where both runs reached one. ``--perturb 0.01`` adds two runs with ``max_d
 is as large as the halving's change, the runs do not converge in the step but scatter
 with it. ``--files`` compares existing runs (coarse, fine, then the perturbed ones)
 instead of running them. The outer wheels' worn volume (per wheel, cumulative) and the
-count of steps whose outer wear is mostly severe (Jendel's k1 above half) are printed
+count of steps whose outer wear is mostly severe (Jendel's k1, or the USFD function's
+catastrophic band, above half) are printed
 with the measures. ``--quick``: the runs to 1 km (one step each) in a temporary folder,
 compared at 1 km, only to check that the script runs.
 """
@@ -90,13 +91,16 @@ def run_all(case: Path, args, folder: Path) -> list[Path]:
 
 def severe_volume(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cumulative distance (m, with 0), the outer wheels' cumulative worn volume per wheel
-    (m³) and the cumulative count of steps whose outer wear is over half in k1."""
+    (m³) and the cumulative count of steps whose outer wear is over half in the severest
+    region (Jendel's k1, or the USFD function's catastrophic band)."""
     with h5py.File(path, "r") as f:
         steps = [f["steps"][k] for k in sorted(f["steps"]) if f["steps"][k].attrs.get("complete")]
         dist = np.r_[0.0, np.cumsum([float(g.attrs["distance"]) for g in steps])]
         regions = np.array([g["wear/regions/outer"][()] for g in steps])
+        names = [str(r) for r in steps[0]["wear/regions"].attrs["regions"]] if steps else []
+    worst = names.index("catastrophic") if "catastrophic" in names else 0
     volume = np.r_[0.0, np.cumsum(regions.sum(axis=1))]
-    severe = np.r_[0, np.cumsum(regions[:, 0] > 0.5 * regions.sum(axis=1))]
+    severe = np.r_[0, np.cumsum(regions[:, worst] > 0.5 * regions.sum(axis=1))]
     return dist, volume, severe
 
 

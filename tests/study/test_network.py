@@ -89,3 +89,26 @@ def test_short_network_run_completes(tmp_path):
         seen = []
         wheels.visititems(lambda name, obj: seen.append(name))  # each object once
         assert len(seen) == 4
+
+
+def test_usfd_network_is_the_network_with_the_usfd_law(tmp_path):
+    """cases/network_usfd.yaml differs from network.yaml only in its name and wear law,
+    and a short run of it (tangent and R300, two steps) wears in the USFD bands."""
+    from wearsim.case.schema import validate_case
+    from wearsim.study.runner import run_case
+
+    base, usfd = load_case(CASES / "network.yaml"), load_case(CASES / "network_usfd.yaml")
+    assert (base.wear.law, usfd.wear.law) == ("archard", "usfd")
+    assert usfd.contact == base.contact and usfd.track == base.track and usfd.run == base.run
+    assert {k: v for k, v in usfd.document.items() if k not in ("name", "wear")} == {
+        k: v for k, v in base.document.items() if k not in ("name", "wear")}
+    full = load_case(CASES / "network_usfd.yaml", ["run.steps=2", "wear.m=8"])
+    document = {**full.document, "track": [full.document["track"][i] for i in (0, 6)]}
+    out = run_case(validate_case(document, CASES / "network_usfd.yaml"), tmp_path / "u.h5")
+    import h5py
+
+    with h5py.File(out) as f:
+        regions = f["steps/0002/wear/regions"]
+        assert [str(r) for r in regions.attrs["regions"]][:3] == [
+            "mild", "severe", "catastrophic"]
+        assert regions["outer"][()].sum() > 0.0

@@ -24,6 +24,15 @@ from wearsim.study import plots as _plots
 from wearsim.study.plots import RunRecord, _need_steps, _title, plt
 
 
+def _km_ticks(ax) -> None:
+    """At most six mileage ticks, thousands set apart by a thin space (200 000, not
+    200000, whose labels run into each other on a 200 000 km axis)."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:,.0f}".replace(",", "\u2009")))
+
+
 def cumulative_km(run: RunRecord) -> np.ndarray:
     """Running distance at the end of each step, km."""
     return np.cumsum([s.distance for s in run.steps]) / 1e3
@@ -129,6 +138,7 @@ def limits_figure(run: RunRecord, path: str | Path) -> Path:
         if isinstance(value, float) and math.isfinite(value):
             ax.axhline(value * factor, color="C3", ls="--", label=f"limit ({limit})")
         ax.set_xlabel("running distance [km]")
+        _km_ticks(ax)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.legend(fontsize="small")
     reprofiling = end.get("reprofiling_distance")
@@ -157,6 +167,7 @@ def step_figure(run: RunRecord, path: str | Path) -> Path:
         ax.plot(km[sel], d[sel], "o", color=f"C{n}", label=reason or "unknown")
     ax.set_yscale("log")
     ax.set_xlabel("running distance at the end of the step [km]")
+    _km_ticks(ax)
     ax.set_ylabel("distance of the step [km]")
     ax.legend(title="set by", fontsize="small")
     fig.suptitle(_title(run, "wear step distances"))
