@@ -65,7 +65,6 @@ __all__ = [
 ]
 
 EPSILON = 0.55  # Piotrowski & Kik (2008): penetration reduction factor δ0 = ε δ
-_FAST = {"contract", "arcp", "afn", "reassoc", "nsz"}  # fast-math, NaN and inf kept
 MIN_COS = 0.2   # contact angles beyond acos(0.2) = 78° (the flange back) carry no patch
 
 
@@ -331,7 +330,10 @@ def _point(yq, yw0, hw, Zw, Sw, b0, dys, c, s, zc, u0, h, zr):
     return u, depth - z, math.atan(slope), Z, depth
 
 
-@nb.njit(cache=True, fastmath=_FAST)
+# No fast-math here: with it (contraction, reassociation) the compiled scan depended on
+# what was compiled with it, and a first run (kernels compiled in the run) gave other
+# numbers than later runs (kernels from numba's cache): up to 5e-9 apart in the wear.
+@nb.njit(cache=True)
 def _overlap_scan(yw0, hw, Zw, Sw, Nw, b0, dys, phis, zc, u0, h, zr, min_cos):
     """Rigid normal overlap (m, > 0 where the profiles interpenetrate) at every wheel sample;
     -1 off the rail head and on near-vertical faces (cos γ < min_cos).
