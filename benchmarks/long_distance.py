@@ -41,6 +41,7 @@ def smoothness(path: Path) -> dict[str, float]:
         steps = [f["steps"][k] for k in sorted(f["steps"]) if f["steps"][k].attrs.get("complete")]
         dist = np.array([float(g.attrs["distance"]) for g in steps])
         why = [str(g.attrs.get("limited_by", "")) for g in steps]
+        dropped = sum(int(g.attrs.get("dropped", 0)) for g in steps)
         out: dict[str, float] = {}
         for m in ("Sd", "qR"):
             rise = 0.0
@@ -54,6 +55,7 @@ def smoothness(path: Path) -> dict[str, float]:
     ratios = [max(r, 1.0 / r) for r in free]
     out["ratio"] = max(ratios) if ratios else 1.0
     out["distances"] = dist
+    out["retaken"], out["dropped"] = why.count("retaken"), dropped
     out["over_2"] = Counter(why[i + 1] for i in range(len(dist) - 1)
                             if max(dist[i + 1] / dist[i], dist[i] / dist[i + 1]) > 2.0 + 1e-9)
     return out
@@ -78,6 +80,8 @@ def print_figures(path: Path) -> None:
     causes = ", ".join(f"{why} {n}" for why, n in s["over_2"].most_common())
     print(f"consecutive steps more than 2x apart: {sum(s['over_2'].values())} of "
           f"{max(len(s['distances']) - 1, 0)} pairs (what set the later step: {causes or '-'})")
+    print(f"retaken steps: {s['retaken']}, steps run and dropped to retake them: "
+          f"{s['dropped']}")
 
 
 def main() -> None:

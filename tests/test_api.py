@@ -195,16 +195,19 @@ def test_progress_plain_lines_live_bars_and_quiet():
     from wearsim.study.progress import RunProgress
 
     case = wearsim.load_case(CASE, ["run.steps=2"])
-    step = SimpleNamespace(distance=280.0)
+    step = SimpleNamespace(index=1, distance=280.0)
     plain = io.StringIO()
     with RunProgress(case, stream=plain) as bar:
         bar.simulation(0, 1.0, 6.7)
         bar.step(step, 1.0, "step 1/2")
-        bar.step(step, 1.0, "step 2/2")
+        bar.step(SimpleNamespace(index=2, distance=280.0), 1.0, "step 2/2")
+        # a retaken step 2 (run.step_lookback) replaces the one before
+        bar.step(SimpleNamespace(index=2, distance=140.0), 1.0, "step 2/2")
     lines = plain.getvalue().splitlines()
-    assert len(lines) == 2
+    assert len(lines) == 3
     assert "0.28 km done, 0.28 km to go" in lines[0] and "left" in lines[0]
     assert "0.56 km done, 0.00 km to go" in lines[1]
+    assert "0.42 km done, 0.14 km to go" in lines[2] and bar.done == 2
     live = _Terminal()
     with RunProgress(case, stream=live) as bar:
         assert bar.live

@@ -207,6 +207,21 @@ def test_resumed_run_gives_identical_numbers(tmp_path):
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
 
 
+def test_resumed_robust_run_rebuilds_the_steps_it_may_retake(tmp_path):
+    """Robust steps: a resumed run simulates its last steps again (it may still retake
+    them, run.step_lookback) and gives the whole run's numbers."""
+    robust = ["run.step_length=robust", "run.step_first=100", "run.step_min=50"]
+    case = load_case(CASES / "r500.yaml", [*robust, "run.steps=3"])
+    whole = run_case(case, tmp_path / "whole.h5")
+    first = run_case(load_case(CASES / "r500.yaml", [*robust, "run.steps=2"]),
+                     tmp_path / "part.h5")
+    run_case(case, first, resume=True)
+    a, b = _datasets(whole), _datasets(first)
+    assert a.keys() == b.keys() and len(a) > 20
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
 def test_killed_run_keeps_its_completed_steps_and_resumes(tmp_path):
     """SIGKILL in the middle of a run: the file holds the completed steps, readable; no
     temporary file is mistaken for a result; --resume completes it."""

@@ -144,3 +144,36 @@ def test_robust_step_halves_a_distance_whose_wear_would_fold_the_profile():
     c = step_choice(run, 280.0, Y, depth, profiles)
     assert c.limited_by == "fold" and c.scale < free
     worn_profile(profiles["outer"], Y, c.scale * depth["outer"])  # single-valued
+
+
+def test_the_proposal_is_the_distance_the_step_limits_allow_before_any_hold():
+    profiles = initial_profiles(_case())
+    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9, max_change=1e-2)
+    free = step_choice(run, 280.0, Y, _tread_depth(), profiles).scale * 280.0
+    held = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 10)
+    assert held.limited_by == "shrink" and held.proposed == pytest.approx(free)
+    grown = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free / 10)
+    assert grown.limited_by == "growth" and grown.proposed == pytest.approx(free)
+    # a retaken step is cut to its cap, and says so
+    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, cap=free / 3)
+    assert c.limited_by == "retaken" and c.scale * 280.0 == pytest.approx(free / 3)
+
+
+@pytest.mark.parametrize(("distances", "proposed", "expected"), [
+    # worked by hand with growth 2, step_min 1: the next step would be held to
+    # min(last / 2, 2 x proposed), so a last step longer than 4 x proposed is retaken
+    ([500.0, 500.0, 500.0], 100.0, (2, 400.0)),   # 400 >= 500/2: the last, at 400
+    ([500.0, 500.0, 500.0], 130.0, None),         # 500 <= 520: the next is held to 250
+    ([500.0, 500.0, 500.0], 50.0, (1, 400.0)),    # 200 < 500/2: the one before, at 400
+    ([None, 500.0], 10.0, (1, 40.0)),             # nothing kept before: as short as needed
+    ([500.0, 300.0], 10.0, (1, 250.0)),           # the kept step allows no shorter than 250
+    ([500.0, 250.0], 10.0, None),                 # ... and 250 is already there
+    ([500.0, 500.0, 500.0, 500.0], 1.0, (1, 250.0)),  # back to the oldest, held by the kept
+    ([None, 16.0, 8.0], 1.0, (1, 8.0)),           # a proposal at step_min: 16 -> 8
+    ([500.0], 1.0, None),                         # no step that may be retaken
+])
+def test_retake_goes_back_as_far_as_the_jump_needs(distances, proposed, expected):
+    from wearsim.study.stepping import retake
+
+    got = retake(distances, proposed, growth=2.0, step_min=1.0)
+    assert got == (None if expected is None else pytest.approx(expected))

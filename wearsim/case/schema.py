@@ -309,6 +309,10 @@ class RunSpec:
     step_first: float = _f(2e3, "longest first step (step_length = robust): new profiles run "
                            "in, their wear rate falls several-fold in the first 100 km, and "
                            "the steps then lengthen by at most step_growth", "m", gt=0.0)
+    step_lookback: int = _f(6, "how many of the latest steps may be taken again, shorter, "
+                            "when the next step must be shorter than the last / step_growth "
+                            "(its wear rate jumped; step_length = robust; 0: never)",
+                            ge=0, le=100)
     directions: Literal["one", "both"] = _f(
         "one", "running directions: one, or both (the leading wheelset alternates: each step "
         "stands for equal running each way)")

@@ -302,12 +302,16 @@ def write_step(f: h5py.File, step, case, histories: bool | None = None,
     ``histories`` (default from ``run.keep_history``) says whether the step's time
     histories are written; with ``keep_history: last`` writing them removes those of the
     earlier steps (a run writes its last step's at its end, :func:`write_last_histories`).
+    A step whose index the file holds already (a retaken step, ``run.step_lookback``)
+    replaces that step and the steps after it.
     """
     keep = case.run.keep_history
     if histories is None:
         histories = keep != "none"
     if keep == "last" and histories:  # only one step keeps its histories
         _drop_histories(f["steps"])
+    for name in [n for n in f["steps"] if int(n) >= step.index]:
+        del f["steps"][name]
     group = f["steps"].create_group(step_name(step.index))
     _write_step(group, step, case, histories)
     if wall_time is not None:
@@ -355,6 +359,8 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
     g.attrs["distance"] = step.distance
     g.attrs["scale"] = step.scale
     g.attrs["limited_by"] = getattr(step, "limited_by", "")  # what set the step distance
+    g.attrs["dropped"] = getattr(step, "dropped", 0)  # steps run and dropped to retake it
+    g.attrs["retakes"] = getattr(step, "retakes", 0)  # times it was retaken
     # positions of the step's non-Hertzian tables, and those that did not settle
     g.attrs["contact_positions"] = getattr(step, "contact_positions", 0)
     g.attrs["contact_unsettled"] = getattr(step, "contact_unsettled", 0)
@@ -500,6 +506,34 @@ def _run_state(path: Path, case) -> tuple[dict[str, Profile], list[int]]:
         source = f["steps"][step_name(done[-1])]["profiles"] if done else f["profiles_initial"]
         profiles = {g: read_profile_group(source[g]) for g in GROUPS}
     return profiles, done
+
+
+@dataclasses.dataclass(frozen=True)
+class StoredStep:
+    """A completed step of a run file, as a resumed run rebuilds it (``run.step_lookback``)."""
+
+    index: int
+    profiles_before: dict[str, Profile]
+    scale: float       # distance / simulated distance
+    limited_by: str
+    dropped: int
+    retakes: int
+
+
+def read_last_steps(path: str | Path, count: int) -> tuple[StoredStep, ...]:
+    """The last ``count`` completed steps of a run file, with the profiles each started from."""
+    if count <= 0:
+        return ()
+    with h5py.File(path, "r") as f:
+        done = sorted(int(k) for k, v in f["steps"].items() if v.attrs.get("complete", False))
+        out = []
+        for i in done[-count:]:
+            source = f["steps"][step_name(i - 1)]["profiles"] if i > 1 else f["profiles_initial"]
+            a = f["steps"][step_name(i)].attrs
+            out.append(StoredStep(i, {g: read_profile_group(source[g]) for g in GROUPS},
+                                  float(a["scale"]), str(a["limited_by"]),
+                                  int(a.get("dropped", 0)), int(a.get("retakes", 0))))
+    return tuple(out)
 
 
 def step_distances(path: str | Path) -> list[float]:

@@ -135,6 +135,7 @@ class RunProgress:
         self.distance = float(done_distance)  # m run so far, steps of the file included
         self._first_distance = float(done_distance)
         self.done = 0
+        self._distances: list[float] = []  # m, of this invocation's steps
         self._bar = None
         self._start = time.perf_counter()
         self._steps_time = 0.0  # s from the start to the end of the last completed step
@@ -206,14 +207,17 @@ class RunProgress:
         self._bar.update(self._run_task, note=self._run_note())
 
     def step(self, step, seconds: float, line: str = "") -> None:
-        """A completed step (its distance) and its summary ``line``."""
-        self.done += 1
-        self.distance += step.distance
+        """A completed step (its distance) and its summary ``line``; a retaken step replaces
+        the steps from its index on."""
+        del self._distances[max(step.index - self.first, 0):]
+        self._distances.append(step.distance)
+        self.done = len(self._distances)
+        self.distance = self._first_distance + sum(self._distances)
         self._steps_time = time.perf_counter() - self._start
         if self.quiet:
             return
         if self._bar is not None:
-            self._bar.update(self._run_task, advance=1, note=self._run_note())
+            self._bar.update(self._run_task, completed=self.done, note=self._run_note())
             self._bar.update(self._sim_task, visible=False)
             if line:
                 self._bar.console.print(line, markup=False, highlight=False)

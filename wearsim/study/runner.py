@@ -46,7 +46,7 @@ from wearsim.dynamics.model import PackedContact, SimulationResult, simulate
 from wearsim.errors import InputError, PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
-from wearsim.study.stepping import step_choice
+from wearsim.study.stepping import StepChoice, step_choice
 from wearsim.wear.pipelines import KPContacts, WearResult, jendel_wear, persson_wear
 
 
@@ -81,6 +81,9 @@ class StepResult:
     tables_after: dict[int, dict[str, ContactTable]]  # of the worn profiles, per section
     rails: tuple | None = None            # wear.rail: SectionRail per section (study.railstep)
     limited_by: str = "simulated"         # what set the step's distance (study.stepping)
+    proposed: float = np.inf              # the distance its own limits allowed, m
+    dropped: int = 0                      # steps run and dropped to retake it (lookback)
+    retakes: int = 0                      # times it was retaken
     # non-Hertzian tables of the step (each distinct one once): positions, and those whose
     # elastic-strip problem did not settle (KPTable.unsettled)
     contact_positions: int = 0
@@ -315,7 +318,8 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
               sections: tuple[SectionRun, ...] | None = None,
               tables: dict[int, dict[str, ContactTable]] | None = None,
               pool: Executor | None = None, rails: dict | None = None,
-              previous: float | None = None, remaining: float | None = None) -> StepResult:
+              previous: float | None = None, remaining: float | None = None,
+              cap: float | None = None, choice: StepChoice | None = None) -> StepResult:
     """One wear step from the ``profiles`` of the outer and inner wheel groups.
 
     ``sections`` may hold the step's simulations already done (``wearsim compare``
@@ -326,7 +330,9 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     simulation (not those in the pool's processes). ``rails`` are the rail profiles per
     section and side before the step (``wear.rail``; default the new rails).
     ``previous`` is the previous step's distance and ``remaining`` the distance left
-    to ``run.until.distance`` (m), for the step length (:mod:`wearsim.study.stepping`).
+    to ``run.until.distance`` (m), for the step length (:mod:`wearsim.study.stepping`);
+    ``cap`` (m) shortens a retaken step (given with its ``sections``); ``choice`` is the
+    distance of a step rebuilt for a resumed run (its stored scale and what set it).
     """
     unsettled = (0, 0)
     if sections is None:
@@ -360,7 +366,9 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                                            for v in (depth, volume, archard, regions))
     simulated = sum(r.weight * r.wear.distance for r in sections)
     mass = sections[0].simulation.total_mass
-    choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass)
+    if choice is None:
+        choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass,
+                             cap)
     scale = choice.scale
     depth = {w: d * scale for w, d in depth.items()}
     volume = {w: v * scale for w, v in volume.items()}
@@ -384,6 +392,7 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                       metrics=_worn_metrics(index, after),
                       conicity=conicity, tables_after=tables_after,
                       rails=rail_steps, limited_by=choice.limited_by,
+                      proposed=choice.proposed,
                       contact_positions=unsettled[0], contact_unsettled=unsettled[1],
                       wear_patches=_wear_count(sections, "patch_rebuilds"),
                       wear_unsettled=_wear_count(sections, "patch_unsettled"))
@@ -488,29 +497,123 @@ def run_parameters(case: Case) -> dict[str, object]:
 RUN_SUFFIXES = (".h5", ".hdf5")
 
 
+@dataclass(frozen=True)
+class _Taken:
+    """A wear step that may still be retaken, with what it started from."""
+
+    step: StepResult
+    seconds: float          # wall time, with that of the steps dropped to retake it
+    rails: dict | None      # the rails it ran on (wear.rail)
+    previous: float | None  # the distance of the step before it, m
+    remaining: float | None  # the distance left to run.until.distance before it, m
+    distance: float         # the run's distance before it, m
+    before: object          # the reprofiling measures before it (study.limits)
+
+
+MAX_RETAKES = 2  # a step is retaken at most this often: each retake reruns the steps after it
+
+
+def _lookback(case: Case) -> int:
+    """How many steps may be retaken (``run.step_lookback``; robust steps only)."""
+    return case.run.step_lookback if case.run.step_length == "robust" else 0
+
+
+def _retaken(case: Case, window: list[_Taken], step: StepResult, seconds: float,
+             kept: float | None, pool: Executor | None) -> _Taken | None:
+    """The step of ``window`` taken again shorter when ``step``'s proposal says the wear rate
+    jumped (:func:`wearsim.study.stepping.retake`), or None; drops it and the steps after
+    it from ``window``. ``kept`` is the distance of the step before ``window`` (m); steps
+    retaken ``MAX_RETAKES`` times are kept as they are, with those before them."""
+    from wearsim.study.stepping import retake
+
+    tired = [i for i, t in enumerate(window) if t.step.retakes >= MAX_RETAKES]
+    start = tired[-1] + 1 if tired else 0
+    if start > 0:
+        kept = window[start - 1].step.distance
+    redo = retake([kept, *(t.step.distance for t in window[start:])], step.proposed,
+                  case.run.step_growth, case.run.step_min)
+    if redo is None:
+        return None
+    j = start + redo[0] - 1
+    old = window[j]
+    spent = seconds + sum(t.seconds for t in window[j:])
+    dropped = 1 + old.step.dropped + sum(1 + t.step.dropped for t in window[j + 1:])
+    del window[j:]
+    t0 = time.perf_counter()
+    again = wear_step(case, old.step.index, old.step.profiles_before, sections=old.step.sections,
+                      pool=pool, rails=old.rails, previous=old.previous,
+                      remaining=old.remaining, cap=redo[1])
+    again = dataclasses.replace(again, dropped=dropped, retakes=old.step.retakes + 1)
+    return dataclasses.replace(old, step=again, seconds=spent + time.perf_counter() - t0)
+
+
+def _failed(exc: PhysicsError, index: int, distance: float, limits, end: dict | None
+            ) -> PhysicsError:
+    """The step's physics failure, saying how far the run got (and recorded in ``end``)."""
+    failure = PhysicsError(f"{exc} (after {distance / 1e3:.1f} km)")
+    failure.time, failure.position, failure.wheel = exc.time, exc.position, exc.wheel
+    if end is not None:
+        end.update(stopped_by=f"physics failure in step {index}: {exc}", distance=distance,
+                   limits=limits, crossing=None)
+    return failure
+
+
+def _rebuilt(case: Case, stored: tuple, distance: float, previous: float | None,
+             pool: Executor | None) -> list[_Taken]:
+    """The steps a resumed run may still retake: its last steps
+    (:class:`~wearsim.results.runfile.StoredStep`), which ran from ``distance`` (m) after a
+    step of ``previous`` (m), simulated again from the profiles they started from at their
+    stored scale, so that they are the whole run's steps."""
+    from wearsim.study.limits import case_limits, measures_of
+
+    limits, window, tables = case_limits(case), [], None
+    for s in stored:
+        tables = tables or section_tables(case, s.profiles_before, pool)
+        before = measures_of(s.profiles_before, tables[0], limits.conicity_amplitude, distance)
+        remaining = None if limits.distance is None else limits.distance - distance
+        step = wear_step(case, s.index, s.profiles_before, tables=tables, pool=pool,
+                         previous=previous, remaining=remaining,
+                         choice=StepChoice(s.scale, s.limited_by))
+        step = dataclasses.replace(step, dropped=s.dropped, retakes=s.retakes)
+        window.append(_Taken(step, 0.0, None, previous, remaining, distance, before))
+        distance, previous, tables = distance + step.distance, step.distance, step.tables_after
+    return window
+
+
 def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
                progress: Callable[[int, float, float], None] | None = None, *,
                done_distance: float = 0.0, previous: float | None = None,
-               end: dict | None = None) -> Iterator[tuple[StepResult, float]]:
+               end: dict | None = None, resumed: tuple = ()
+               ) -> Iterator[tuple[StepResult, float]]:
     """Wear steps ``first`` .. ``run.steps`` from ``profiles``, each with its wall time (s).
 
     Each step starts from the profiles (and reuses the contact tables) of the one before.
     The steps stop early after the one that crosses a reprofiling limit
-    (:mod:`wearsim.study.limits`) or reaches ``run.until.distance``. ``done_distance``
-    and ``previous`` are the distance run before ``first`` and the last step's distance
-    (m, for a resumed run). When the steps end, ``end`` (if given) receives
-    ``stopped_by``, ``distance`` (m), ``limits`` and ``crossing`` (or None).
+    (:mod:`wearsim.study.limits`) or reaches ``run.until.distance``. With robust steps a
+    step whose wear rate jumped is retaken shorter, with up to ``run.step_lookback`` steps
+    before it: a step whose index came before replaces that step and those after it.
+    ``done_distance`` and ``previous`` are the distance run before ``first`` and the last
+    step's distance (m, for a resumed run); ``resumed`` are the resumed run's last steps
+    (:class:`~wearsim.results.runfile.StoredStep`, those it may still retake), and then
+    ``done_distance`` and ``previous`` are those before them. When the steps end, ``end``
+    (if given) receives ``stopped_by``, ``distance`` (m), ``limits`` and ``crossing``.
     """
     from wearsim.study.limits import case_limits, first_crossing, measures_of
 
-    limits = case_limits(case)
-    distance = done_distance
-    rails = None
+    limits, lookback = case_limits(case), _lookback(case)
+    distance, rails, kept = done_distance, None, previous
     with section_pool(case) as pool:  # kept for the run: its processes load the kernels once
-        tables = section_tables(case, profiles, pool)
+        window = _rebuilt(case, resumed, distance, previous, pool)
+        if window:
+            last = window[-1]
+            profiles, tables = last.step.profiles_after, last.step.tables_after
+            distance, previous = last.distance + last.step.distance, last.step.distance
+        else:
+            tables = section_tables(case, profiles, pool)
         before = measures_of(profiles, tables[0], limits.conicity_amplitude, distance)
         crossing, stopped_by = first_crossing(limits, before, before), "run.steps"
-        for index in range(first, case.run.steps + 1):
+        index = window[-1].step.index + 1 if window else first
+        while index <= case.run.steps:
             remaining = None if limits.distance is None else limits.distance - distance
             if crossing is not None or (remaining is not None
                                         and remaining <= 1e-9 * limits.distance):
@@ -519,21 +622,25 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
             try:
                 step = wear_step(case, index, profiles, tables=tables, progress=progress,
                                  pool=pool, rails=rails, previous=previous, remaining=remaining)
+                now = _Taken(step, time.perf_counter() - t0, rails, previous, remaining,
+                             distance, before)
+                again = (_retaken(case, window, step, now.seconds, kept, pool)
+                         if window and lookback else None)
             except PhysicsError as exc:  # say how far the run got
-                failure = PhysicsError(f"{exc} (after {distance / 1e3:.1f} km)")
-                failure.time, failure.position, failure.wheel = exc.time, exc.position, exc.wheel
-                if end is not None:
-                    end.update(stopped_by=f"physics failure in step {index}: {exc}",
-                               distance=distance, limits=limits, crossing=None)
-                raise failure from None
-            yield step, time.perf_counter() - t0
+                raise _failed(exc, index, distance, limits, end) from None
+            now = now if again is None else again
+            window.append(now)
+            yield now.step, now.seconds
+            while len(window) > lookback:  # out of reach of a retake from now on
+                kept = window.pop(0).step.distance
+            step, index = now.step, now.step.index + 1
             profiles, tables = step.profiles_after, step.tables_after
             if step.rails is not None:  # wear.rail: the next step runs on the worn rails
                 rails = {r.section: r.after for r in step.rails}
-            distance, previous = distance + step.distance, step.distance
+            distance, previous = now.distance + step.distance, step.distance
             after = measures_of(profiles, tables[0], limits.conicity_amplitude, distance,
                                 known=(case.geometry.conicity_amplitudes, step.conicity))
-            crossing, before = first_crossing(limits, before, after), after
+            crossing, before = first_crossing(limits, now.before, after), after
     if limits.distance is not None and distance >= limits.distance * (1 - 1e-9):
         stopped_by = "run.until.distance"
     if crossing is not None:
@@ -581,20 +688,27 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
                          expected="a new run (the worn rails are not read back)")
     check_inputs(case)
     remove_stale_parts(path)  # left by a run that was killed while writing
-    from wearsim.results.runfile import read_run_end, step_distances, write_run_end
+    from wearsim.results.runfile import (
+        read_last_steps,
+        read_run_end,
+        step_distances,
+        write_run_end,
+    )
 
     if done and (read_run_end(path) or {}).get("limit"):
         return path  # the run ended at a limit: its interpolated mileage stays as it is
     distances = step_distances(path) if done else []
+    stored = read_last_steps(path, _lookback(case)) if done else ()  # it may retake them
+    before = distances[:len(distances) - len(stored)]
     # keep_history last: the histories of the run's last step are written once, when the
     # run ends (also by a failure or Ctrl-C), not with every step and removed again
     histories = case.run.keep_history == "all"
     initial, end, last = profiles, {}, None
     try:
         for step, seconds in iter_steps(case, profiles, len(done) + 1, progress,
-                                        done_distance=sum(distances),
-                                        previous=distances[-1] if distances else None,
-                                        end=end):
+                                        done_distance=sum(before),
+                                        previous=before[-1] if before else None,
+                                        end=end, resumed=stored):
             if not resume and step.index == 1:
                 create_run_file(path, case, initial, run_parameters(case), step,
                                 histories=histories, wall_time=seconds)

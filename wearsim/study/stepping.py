@@ -46,11 +46,18 @@ from wearsim.profiles.profile import Profile, flange_metrics, worn_profile
 
 @dataclass(frozen=True)
 class StepChoice:
-    """The factor from the simulated distance to the step's distance, and what set it."""
+    """The factor from the simulated distance to the step's distance, and what set it.
+
+    ``proposed`` is the distance (m) the step's own limits allow (depth, Sd, qR, within
+    ``run.step_min`` .. ``run.step_max``) before the previous step holds it; a step whose
+    proposal is shorter than the previous step / ``run.step_growth``² makes that one be
+    retaken (:func:`retake`).
+    """
 
     scale: float
     limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
-    #                   shrink, step_first, step_min, step_max, until
+    #                   shrink, step_first, step_min, step_max, until, retaken
+    proposed: float = np.inf
 
 
 def window_mean(y: np.ndarray, depth: np.ndarray, width: float) -> np.ndarray:
@@ -94,8 +101,12 @@ def _metric_factor(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str,
 
 
 def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
-                  profiles: dict[str, Profile], previous: float | None) -> StepChoice:
-    """The ``robust`` step factor (module docstring); ``depth`` is for ``simulated`` m."""
+                  profiles: dict[str, Profile], previous: float | None,
+                  cap: float | None = None) -> StepChoice:
+    """The ``robust`` step factor (module docstring); ``depth`` is for ``simulated`` m.
+
+    ``cap`` (m) shortens a retaken step (:func:`retake`).
+    """
     smoothed = smoothed_group_depth(y, depth, run.depth_window)
     if smoothed <= 0.0:
         raise PhysicsError("no wear in this wear step, so it cannot be scaled to run.max_depth; "
@@ -107,6 +118,7 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         f_metric, which = _metric_factor(profiles, y, depth, f, run.max_change)
         f, why = min(f, f_metric), which if f_metric < f else why
     distance = f * simulated
+    proposed = min(max(distance, run.step_min), run.step_max)
     if previous is not None and distance > run.step_growth * previous:
         distance, why = run.step_growth * previous, "growth"
     elif previous is not None and why == "depth" and distance < previous / run.step_growth:
@@ -123,9 +135,39 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         distance, why = run.step_max, "step_max"
     elif distance < run.step_min:
         distance, why = run.step_min, "step_min"
+    if cap is not None and distance > cap:
+        distance, why = cap, "retaken"
     while _folds(profiles, y, depth, distance / simulated) and distance > run.step_min:
         distance, why = max(0.5 * distance, run.step_min), "fold"
-    return StepChoice(distance / simulated, why)
+    return StepChoice(distance / simulated, why, proposed)
+
+
+def retake(distances: list[float], proposed: float, growth: float, step_min: float
+           ) -> tuple[int, float] | None:
+    """Which of the latest steps to take again, shorter, and its new distance (m).
+
+    ``distances`` are the distances of the steps that may still be retaken, the oldest
+    first, after the distance of the step before them (``distances[0]``, kept, or None);
+    ``proposed`` is the distance the next step's own limits allow
+    (:attr:`StepChoice.proposed`). The next step is held to at least the last one /
+    ``growth`` but to no more than ``growth x proposed`` (``shrink``), so the two stay
+    within ``growth`` of each other while the last step is at most ``growth² x proposed``.
+    A longer last step (the wear rate jumped within it by more than ``growth²``) is retaken
+    at ``growth² x proposed``; when that is shorter than the step before it allows (its
+    distance / ``growth``), that step is retaken instead, at ``growth³ x proposed``, and so
+    on back to the oldest step that may be retaken, which is shortened no further than the
+    kept step before it allows. Returns ``(i, distance)`` for ``distances[i]`` (i >= 1;
+    those after it are dropped), or None when the steps stand as they are.
+    """
+    i, target = len(distances) - 1, max(growth * growth * proposed, step_min)
+    if i < 1 or distances[i] <= target * (1.0 + 1e-9):
+        return None
+    while distances[i - 1] is not None and target < distances[i - 1] / growth:
+        if i == 1:  # the step before cannot be retaken: shorten as far as it allows
+            target = distances[0] / growth
+            return (i, target) if target < distances[i] * (1.0 - 1e-9) else None
+        i, target = i - 1, growth * target
+    return i, target
 
 
 def _folds(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str, np.ndarray],
@@ -141,15 +183,16 @@ def _folds(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str, np.ndar
 
 def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
                 profiles: dict[str, Profile], previous: float | None = None,
-                remaining: float | None = None, vehicle_mass: float | None = None
-                ) -> StepChoice:
+                remaining: float | None = None, vehicle_mass: float | None = None,
+                cap: float | None = None) -> StepChoice:
     """The step factor of ``run.step_length`` (a :class:`~wearsim.case.schema.RunSpec`).
 
     ``depth`` holds the outer and inner group depths (m) of the ``simulated`` distance (m),
     ``profiles`` the group profiles before the step, ``previous`` the previous step's
     distance (m) and ``remaining`` the distance left to ``run.until.distance`` (m).
     With ``run.step_length = tonnage`` a step is ``step_tonnage`` (MGT) of passes of the
-    vehicle of mass ``vehicle_mass`` (kg) over the (network-weighted) sections.
+    vehicle of mass ``vehicle_mass`` (kg) over the (network-weighted) sections. ``cap``
+    (m, ``robust`` only) is the distance of a retaken step (:func:`retake`).
     """
     if run.step_length == "simulated":
         choice = StepChoice(1.0, "simulated")
@@ -164,7 +207,7 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
                                "run.max_depth; use run.step_length = simulated or distance")
         choice = StepChoice(run.max_depth / deepest, "max_depth")
     else:
-        choice = robust_choice(run, simulated, y, depth, profiles, previous)
+        choice = robust_choice(run, simulated, y, depth, profiles, previous, cap)
     if remaining is not None and choice.scale * simulated > remaining:
-        choice = StepChoice(remaining / simulated, "until")
+        choice = StepChoice(remaining / simulated, "until", choice.proposed)
     return choice

@@ -1,0 +1,150 @@
+"""Retaken steps (``run.step_lookback``, wearsim.study.runner.iter_steps, docs/methods.md §10).
+
+The wear steps are stand-ins here: each step's own limits allow a distance that depends on
+where the run is (a wear rate that jumps fivefold between 10 000 and 11 000 km, as the
+worn outer flanges of the network runs do), held by the previous step the way the robust
+steps are (at most twice it, at least half it, but no more than twice the proposal). The
+expected behaviour is worked by hand from the rules of docs/methods.md §10: without
+retakes the step after the jump is 2.5 times shorter than the one before; with them every
+step is within twice its neighbours, and a resumed run, which simulates its last steps
+again, goes on as the whole run does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pytest
+from reference_data import REPO_ROOT
+
+import wearsim.study.limits as limits
+import wearsim.study.runner as runner
+from wearsim.case.schema import load_case
+
+CASE = REPO_ROOT / "cases" / "r500.yaml"
+KM = 1e3
+
+
+def _allowed(position: float) -> float:
+    """The distance (m) a step's own limits allow from ``position`` (m): 500 km, 100 km
+    inside the burst."""
+    return 100 * KM if 10_000 * KM <= position < 11_000 * KM else 500 * KM
+
+
+@dataclass(frozen=True)
+class _Step:
+    """What iter_steps reads of a wear step (the simulated distance is 1 m: scale = distance)."""
+
+    index: int
+    distance: float
+    proposed: float
+    limited_by: str
+    profiles_before: dict
+    profiles_after: dict
+    sections: tuple
+    tables_after: tuple = ({},)
+    rails: None = None
+    conicity: tuple = ()
+    dropped: int = 0
+    retakes: int = 0
+
+    @property
+    def scale(self) -> float:
+        return self.distance
+
+
+def _stand_in(calls: list):
+    def wear_step(case, index, profiles, tables=None, progress=None, pool=None, rails=None,
+                  previous=None, remaining=None, cap=None, sections=None, choice=None):
+        calls.append((index, sections is not None))
+        start = profiles["outer"]
+        proposed = _allowed(start)
+        distance, why = proposed, "depth"
+        if previous is not None and distance > 2 * previous:
+            distance, why = 2 * previous, "growth"
+        elif previous is not None and distance < previous / 2:
+            distance, why = min(previous / 2, 2 * proposed), "shrink"
+        if cap is not None and distance > cap:
+            distance, why = cap, "retaken"
+        if remaining is not None and distance > remaining:
+            distance, why = remaining, "until"
+        if choice is not None:  # a step rebuilt for a resumed run
+            distance, why = choice.scale, choice.limited_by
+        after = {"outer": start + distance, "inner": start + distance}
+        return _Step(index, distance, proposed, why, profiles, after, ("simulated", start))
+    return wear_step
+
+
+@pytest.fixture
+def stand_ins(monkeypatch):
+    calls: list = []
+    monkeypatch.setattr(runner, "wear_step", _stand_in(calls))
+    monkeypatch.setattr(runner, "section_tables", lambda *a, **k: {0: {}})
+    monkeypatch.setattr(limits, "measures_of", lambda profiles, *a, **k: profiles["outer"])
+    monkeypatch.setattr(limits, "first_crossing", lambda *a: None)
+    return calls
+
+
+def _case(lookback: int):
+    return load_case(CASE, ["run.step_length=robust", "run.steps=1000",
+                            "run.until.distance=2.0e7", f"run.step_lookback={lookback}"])
+
+
+def _run(case, first=1, start=0.0, previous=None, done=()):
+    """The steps as a result file ends up with them (a step replaces those from its index
+    on), and the indices of the steps passed on. ``done``: the steps of an interrupted
+    run, the last six of which the resumed run rebuilds."""
+    from wearsim.results.runfile import StoredStep
+
+    steps, passed = list(done), []
+    resumed = tuple(StoredStep(s.index, s.profiles_before, s.scale, s.limited_by, s.dropped,
+                               s.retakes) for s in done[-6:])
+    for step, _ in runner.iter_steps(case, {"outer": start, "inner": start}, first,
+                                     done_distance=start, previous=previous, resumed=resumed):
+        del steps[step.index - 1:]
+        steps.append(step)
+        passed.append((step.index, list(steps)))
+    return steps, passed
+
+
+def _ratios(steps):
+    d = [s.distance for s in steps]
+    return [max(a / b, b / a) for a, b in zip(d, d[1:], strict=False)]
+
+
+def test_without_retakes_the_step_after_a_jump_is_too_short(stand_ins):
+    steps, passed = _run(_case(0))
+    assert max(_ratios(steps[:-1])) == pytest.approx(2.5)  # 500 km, then 200 km
+    assert len(passed) == len(steps) == len(stand_ins)
+
+
+def test_retaken_steps_stay_within_twice_their_neighbours(stand_ins):
+    steps, passed = _run(_case(6))
+    kinds = [s.limited_by for s in steps]
+    assert "retaken" in kinds  # the 500 km step before the fivefold jump, at 400 km
+    assert max(_ratios(steps[:-1])) <= 2.0 + 1e-12  # the last step ends at run.until
+    assert [s.index for s in steps] == list(range(1, len(steps) + 1))
+    assert sum(s.distance for s in steps) == pytest.approx(2.0e7)
+    # each step starts where the one before ended
+    for a, b in zip(steps, steps[1:], strict=False):
+        assert b.profiles_before["outer"] == pytest.approx(a.profiles_after["outer"])
+    # a retaken step reuses its simulations (only the steps after it run again) and counts
+    # the steps it dropped: every stand-in call is a step kept, dropped or retaken
+    retakes = sum(retaken for _, retaken in stand_ins)
+    assert retakes > 0 and len(passed) > len(steps)
+    assert len(stand_ins) == len(steps) + sum(s.dropped for s in steps) + retakes
+    assert max(s.retakes for s in steps) <= runner.MAX_RETAKES
+
+
+def test_a_resumed_run_rebuilds_its_last_steps_and_goes_on_as_the_whole_run(stand_ins):
+    whole, passed = _run(_case(6))
+    # interrupted just before the first retake: the file holds the steps as they were then,
+    # and the resumed run must retake one of them as the whole run did
+    n = next(i for i in range(1, len(passed)) if passed[i][0] <= passed[i - 1][0])
+    done = passed[n - 1][1]
+    before = done[-7]
+    resumed, again = _run(_case(6), first=len(done) + 1, start=before.profiles_after["outer"],
+                          previous=before.distance, done=done)
+    assert again[0][0] < len(done) + 1  # it retook a step of the interrupted run
+    assert [(s.index, s.distance, s.limited_by) for s in resumed] == [
+        (s.index, s.distance, s.limited_by) for s in whole]
