@@ -30,7 +30,10 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   ``run.step_min`` and ``run.step_max``; a distance whose wear would fold a profile (a
   notch steeper than vertical) is halved until it does not, down to ``run.step_min``
   (``fold``). A step that ends the run
-  (``run.until.distance``) is shortened to end there.
+  (``run.until.distance``) is shortened to end there. Where the next step's own limits
+  allow less than the last step / ``run.step_growth``² (the rate jumped within it), the
+  runner retakes the last step, or one up to ``run.step_lookback`` steps back, shorter
+  (:func:`retake`, ``retaken``).
 """
 
 from __future__ import annotations
