@@ -3,20 +3,20 @@ and its sensitivity to a step measure changed by a per cent.
 
 Run: ``python benchmarks/step_convergence.py [--case cases/r500.yaml] [--km 25,50,100]``
 runs the case twice with ``run.step_length: robust``, once with ``max_depth``,
-``max_change``, ``step_min`` and ``step_max`` as given (``--max-depth``, default 0.1 mm;
-``max_change`` equal; ``--step-min`` 1 km, ``--step-max`` 50 km) and once with all four
-halved, each to ``--until-km`` (or the first EN 15313 limit), and prints Sd, Sh and qR
-of both groups at the chosen mileages (linear in running distance between steps), the
-relative change of the worn amount (32.5 mm - Sd etc.), and the mileage to the first
-limit where both runs reached one. ``--perturb 0.01`` adds two runs with ``max_depth``
-(only) 1 % above and below the coarse one: where the prediction's spread between those
-is as large as the halving's change, the runs do not converge in the step but scatter
-with it. ``--files`` compares existing runs (coarse, fine, then the perturbed ones)
-instead of running them. The outer wheels' worn volume (per wheel, cumulative) and the
-count of steps whose outer wear is mostly severe (Jendel's k1, or the USFD function's
-catastrophic band, above half) are printed
-with the measures. ``--quick``: the runs to 1 km (one step each) in a temporary folder,
-compared at 1 km, only to check that the script runs.
+``max_change``, ``max_rise``, ``step_min`` and ``step_max`` as given (``--max-depth``,
+default 0.1 mm; ``max_change`` equal, ``max_rise`` a twentieth; ``--step-min`` 1 km,
+``--step-max`` 50 km) and once with all five halved, each to ``--until-km`` (or the first EN
+15313 limit), and prints Sd, Sh and qR of both groups at the chosen mileages (linear in
+running distance between steps), the relative change of the worn amount (32.5 mm - Sd etc.),
+and the mileage to the first limit where both runs reached one. ``--perturb 0.01`` adds two
+runs with ``max_depth`` (only) 1 % above and below the coarse one: where the prediction's
+spread between those is as large as the halving's change, the runs do not converge in the
+step but scatter with it. ``--files`` compares existing runs (coarse, fine, then the
+perturbed ones) instead of running them. The outer wheels' worn volume (per wheel,
+cumulative) and the count of steps whose outer wear is mostly severe (Jendel's k1, or the
+USFD function's catastrophic band, above half) are printed with the measures. ``--quick``:
+the runs to 1 km (one step each) in a temporary folder, compared at 1 km, only to check that
+the script runs.
 """
 
 from __future__ import annotations
@@ -78,6 +78,7 @@ def run_all(case: Path, args, folder: Path) -> list[Path]:
     for k, (_, depth, other) in enumerate(variants(args)):
         sets = ["run.step_length=robust", f"run.max_depth={args.max_depth * depth}",
                 f"run.max_change={args.max_depth * other}",
+                f"run.max_rise={args.max_depth * other / 20}",
                 f"run.step_min={args.step_min * other}", f"run.step_max={args.step_max * other}",
                 "run.keep_history=none", "run.steps=2000",
                 f"run.until.distance={args.until_km * 1e3}", *args.set]

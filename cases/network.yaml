@@ -20,7 +20,7 @@
 # | 6 | 300 | 150 | 75 | 71 | 0.30 | 1 |
 #
 # The run goes to 200 000 km or to the first EN 15313 reprofiling limit (run.until), with
-# robust wear steps of about 0.1 mm (docs/methods.md §10), at most 500 km long, and the
+# robust wear steps of about 0.1 mm (docs/methods.md §10), at most 2000 km long, and the
 # vehicle running both ways.
 #
 # Contact: non-Hertzian patches by elastic strips (docs/methods.md §19). Over a long run the
@@ -52,7 +52,7 @@ run:
   max_depth: 1.0e-4
   max_change: 1.0e-4
   step_min: 1000.0
-  step_max: 500000.0
+  step_max: 2000000.0
   directions: both
   keep_history: none
   until:

@@ -47,6 +47,7 @@ class _Step:
     conicity: tuple = ()
     dropped: int = 0
     retakes: int = 0
+    proposal_held: bool = True
 
     @property
     def scale(self) -> float:
@@ -121,7 +122,7 @@ def test_without_retakes_the_step_after_a_jump_is_too_short(stand_ins):
 def test_retaken_steps_stay_within_twice_their_neighbours(stand_ins):
     steps, passed = _run(_case(6))
     kinds = [s.limited_by for s in steps]
-    assert "retaken" in kinds  # the 500 km step before the fivefold jump, at 400 km
+    assert "retaken" in kinds  # the 500 km step before the fivefold jump, at 360 km
     assert max(_ratios(steps[:-1])) <= 2.0 + 1e-12  # the last step ends at run.until
     assert [s.index for s in steps] == list(range(1, len(steps) + 1))
     assert sum(s.distance for s in steps) == pytest.approx(2.0e7)

@@ -60,18 +60,36 @@ def _case():
 
 
 def test_robust_step_on_the_tread_is_set_by_the_smoothed_depth():
-    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9)
+    # tread wear lowers the Sd datum, so Sd rises: a loose max_rise leaves the depth
+    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9, max_rise=1e-3)
     depth = _tread_depth()
     c = step_choice(run, 280.0, Y, depth, initial_profiles(_case()))
-    assert c.limited_by == "depth"
+    assert c.limited_by == "depth" and c.proposal_held
     assert c.scale * smoothed_group_depth(Y, depth, run.depth_window) == pytest.approx(1e-4)
+
+
+def test_robust_step_on_the_tread_holds_the_rise_of_sd():
+    # the tread worn 0.1 mm deep lowers the datum 10 mm below the flange's Sd point by
+    # about that much, where the flange face leans some 20 degrees from vertical: Sd rises
+    # by some hundredths of a millimetre, so max_rise (5 um) sets a shorter step, at which
+    # the rise is max_rise (linear in the depth, Archard), and that step is not held
+    profiles = initial_profiles(_case())
+    depth = _tread_depth()
+    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9)
+    free = run.max_depth / smoothed_group_depth(Y, depth, run.depth_window)
+    c = step_choice(run, 280.0, Y, depth, profiles)
+    assert c.limited_by in ("Sd", "qR") and c.scale < free / 2 and not c.proposal_held
+    before = flange_metrics(profiles["outer"])
+    after = flange_metrics(worn_profile(profiles["outer"], Y, c.scale * depth["outer"]))
+    assert after.sd - before.sd > 0.0 and after.qr - before.qr > 0.0
+    assert max(after.sd - before.sd, after.qr - before.qr) == pytest.approx(5e-6, rel=0.05)
 
 
 def test_robust_step_stays_within_step_growth_of_the_previous_and_in_bounds():
     profiles = initial_profiles(_case())
-    # tread wear lowers the Sd datum: a loose max_change leaves the depth and the bounds
+    # tread wear lowers the Sd datum: a loose max_rise leaves the depth and the bounds
     run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_growth=2.0, step_first=1e9,
-               max_change=1e-2)
+               max_rise=1e-2)
     free = step_choice(run, 280.0, Y, _tread_depth(), profiles).scale * 280.0
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free / 10)
     assert c.limited_by == "growth" and c.scale * 280.0 == pytest.approx(free / 5)
@@ -83,17 +101,17 @@ def test_robust_step_stays_within_step_growth_of_the_previous_and_in_bounds():
     assert c.limited_by == "shrink" and c.scale * 280.0 == pytest.approx(free * 2)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 1.5)
     assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
-    c = step_choice(_run(step_max=free / 3, step_first=1e9), 280.0, Y, _tread_depth(),
-                    profiles)
+    c = step_choice(_run(step_max=free / 3, step_first=1e9, max_rise=1e-2), 280.0, Y,
+                    _tread_depth(), profiles)
     assert c.limited_by == "step_max" and c.scale * 280.0 == pytest.approx(free / 3)
-    c = step_choice(_run(step_min=free * 3), 280.0, Y, _tread_depth(), profiles)
+    c = step_choice(_run(step_min=free * 3, max_rise=1e-2), 280.0, Y, _tread_depth(), profiles)
     assert c.limited_by == "step_min" and c.scale * 280.0 == pytest.approx(free * 3)
     # the first step (no previous one) is at most step_first; later ones are not held to it
-    c = step_choice(_run(step_first=free / 4, step_min=1.0), 280.0, Y, _tread_depth(),
-                    profiles)
+    c = step_choice(_run(step_first=free / 4, step_min=1.0, max_rise=1e-2), 280.0, Y,
+                    _tread_depth(), profiles)
     assert c.limited_by == "step_first" and c.scale * 280.0 == pytest.approx(free / 4)
-    c = step_choice(_run(step_first=free / 4, step_min=1.0), 280.0, Y, _tread_depth(),
-                    profiles, previous=free)
+    c = step_choice(_run(step_first=free / 4, step_min=1.0, max_rise=1e-2), 280.0, Y,
+                    _tread_depth(), profiles, previous=free)
     assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, remaining=free / 7)
     assert c.limited_by == "until" and c.scale * 280.0 == pytest.approx(free / 7)
@@ -136,8 +154,8 @@ def test_robust_step_halves_a_distance_whose_wear_would_fold_the_profile():
     profiles = initial_profiles(_case())
     band = np.where(abs(Y - 0.0375) <= 1e-4, 1e-6, 0.0)
     depth = {"outer": band, "inner": 0.0 * band}
-    run = _run(max_depth=1e-4, max_change=1.0, step_max=1e9, step_min=1.0, step_first=1e9,
-               depth_window=0.002)
+    run = _run(max_depth=1e-4, max_change=1.0, max_rise=1.0, step_max=1e9, step_min=1.0,
+               step_first=1e9, depth_window=0.002)
     free = run.max_depth / smoothed_group_depth(Y, depth, run.depth_window)
     with pytest.raises(ValueError):  # the depth's own distance folds the flange face
         worn_profile(profiles["outer"], Y, free * depth["outer"])
@@ -148,7 +166,7 @@ def test_robust_step_halves_a_distance_whose_wear_would_fold_the_profile():
 
 def test_the_proposal_is_the_distance_the_step_limits_allow_before_any_hold():
     profiles = initial_profiles(_case())
-    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9, max_change=1e-2)
+    run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9, max_rise=1e-2)
     free = step_choice(run, 280.0, Y, _tread_depth(), profiles).scale * 280.0
     held = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 10)
     assert held.limited_by == "shrink" and held.proposed == pytest.approx(free)
@@ -159,21 +177,26 @@ def test_the_proposal_is_the_distance_the_step_limits_allow_before_any_hold():
     assert c.limited_by == "retaken" and c.scale * 280.0 == pytest.approx(free / 3)
 
 
-@pytest.mark.parametrize(("distances", "proposed", "expected"), [
-    # worked by hand with growth 2, step_min 1: the next step would be held to
-    # min(last / 2, 2 x proposed), so a last step longer than 4 x proposed is retaken
-    ([500.0, 500.0, 500.0], 100.0, (2, 400.0)),   # 400 >= 500/2: the last, at 400
-    ([500.0, 500.0, 500.0], 130.0, None),         # 500 <= 520: the next is held to 250
-    ([500.0, 500.0, 500.0], 50.0, (1, 400.0)),    # 200 < 500/2: the one before, at 400
-    ([None, 500.0], 10.0, (1, 40.0)),             # nothing kept before: as short as needed
-    ([500.0, 300.0], 10.0, (1, 250.0)),           # the kept step allows no shorter than 250
-    ([500.0, 250.0], 10.0, None),                 # ... and 250 is already there
-    ([500.0, 500.0, 500.0, 500.0], 1.0, (1, 250.0)),  # back to the oldest, held by the kept
-    ([None, 16.0, 8.0], 1.0, (1, 8.0)),           # a proposal at step_min: 16 -> 8
-    ([500.0], 1.0, None),                         # no step that may be retaken
+@pytest.mark.parametrize(("distances", "proposed", "held", "expected"), [
+    # worked by hand with growth 2, step_min 1: a depth-limited next step would be held to
+    # min(last / 2, 2 x proposed), so a last step longer than bound = 4 x proposed is
+    # retaken, at 0.9 x bound (RETAKE_MARGIN); one the Sd or qR change set is not held:
+    # bound = 2 x proposed
+    ([500.0, 500.0, 500.0], 100.0, True, (2, 360.0)),   # 360 >= 500/2: the last, at 360
+    ([500.0, 500.0, 500.0], 130.0, True, None),         # 500 <= 520: the next is held to 250
+    ([500.0, 500.0, 500.0], 50.0, True, (1, 360.0)),    # 180 < 500/2: the one before, at 360
+    ([None, 500.0], 10.0, True, (1, 36.0)),             # nothing kept before: as short as needed
+    ([500.0, 300.0], 10.0, True, (1, 250.0)),           # the kept step allows no shorter than 250
+    ([500.0, 250.0], 10.0, True, None),                 # ... and 250 is already there
+    ([500.0, 500.0, 500.0, 500.0], 1.0, True, (1, 250.0)),  # back to the oldest, held by the kept
+    ([None, 16.0, 8.0], 1.0, True, (1, 7.2)),           # 3.6 < 16/2: the one before, at 7.2
+    ([500.0], 1.0, True, None),                         # no step that may be retaken
+    ([500.0, 500.0, 500.0], 200.0, False, (2, 360.0)),  # 500 > 2 x 200: the last, at 360
+    ([500.0, 500.0, 500.0], 200.0, True, None),         # held: 500 <= 800
+    ([500.0, 500.0, 500.0], 260.0, False, None),        # 500 <= 520
 ])
-def test_retake_goes_back_as_far_as_the_jump_needs(distances, proposed, expected):
+def test_retake_goes_back_as_far_as_the_jump_needs(distances, proposed, held, expected):
     from wearsim.study.stepping import retake
 
-    got = retake(distances, proposed, growth=2.0, step_min=1.0)
+    got = retake(distances, proposed, growth=2.0, step_min=1.0, held=held)
     assert got == (None if expected is None else pytest.approx(expected))

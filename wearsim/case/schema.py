@@ -297,8 +297,11 @@ class RunSpec:
     step_tonnage: float | None = _f(None, "traffic per step (step_length = tonnage): the "
                                     "vehicle passes this gross tonnage over every section",
                                     "MGT", gt=0.0)
-    max_change: float = _f(1e-4, "largest change of Sd or qR per step (step_length = robust)",
-                           "m", gt=0.0)
+    max_change: float = _f(1e-4, "largest fall of Sd or qR per step (step_length = robust; "
+                           "a rise is held to max_rise)", "m", gt=0.0)
+    max_rise: float = _f(5e-6, "largest rise of Sd or qR per step (step_length = robust): the "
+                         "tread wearing below the flange's measuring point lifts them; held "
+                         "small, they fall smoothly", "m", gt=0.0)
     depth_window: float = _f(0.002, "width of the moving average of the group depth whose "
                              "maximum is held to max_depth (step_length = robust)", "m", ge=0.0)
     step_min: float = _f(1e3, "shortest step (step_length = robust)", "m", gt=0.0)

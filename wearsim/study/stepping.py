@@ -14,8 +14,9 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
 
   - the maximum of the group depth averaged over a moving window of
     ``run.depth_window`` reaches ``run.max_depth``;
-  - the flange thickness Sd changes by ``run.max_change``;
-  - the flange slope measure qR changes by ``run.max_change``;
+  - the flange thickness Sd falls by ``run.max_change`` or rises by ``run.max_rise``;
+  - the flange slope measure qR falls by ``run.max_change`` or rises by ``run.max_rise``
+    (a rise is the tread wearing below the measuring point, not flange wear);
 
   the Sd and qR changes are those of the trial profile worn with the depth-limited
   factor, scaled linearly (Archard) and corrected once from a second trial. The step
@@ -31,9 +32,10 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   notch steeper than vertical) is halved until it does not, down to ``run.step_min``
   (``fold``). A step that ends the run
   (``run.until.distance``) is shortened to end there. Where the next step's own limits
-  allow less than the last step / ``run.step_growth``² (the rate jumped within it), the
-  runner retakes the last step, or one up to ``run.step_lookback`` steps back, shorter
-  (:func:`retake`, ``retaken``).
+  allow less than the last step / ``run.step_growth``² (the rate jumped within it; / g
+  where the Sd or qR change set that distance, which is not held), the runner retakes the
+  last step, or one up to ``run.step_lookback`` steps back, shorter (:func:`retake`,
+  ``retaken``).
 """
 
 from __future__ import annotations
@@ -52,15 +54,18 @@ class StepChoice:
     """The factor from the simulated distance to the step's distance, and what set it.
 
     ``proposed`` is the distance (m) the step's own limits allow (depth, Sd, qR, within
-    ``run.step_min`` .. ``run.step_max``) before the previous step holds it; a step whose
-    proposal is shorter than the previous step / ``run.step_growth``² makes that one be
-    retaken (:func:`retake`).
+    ``run.step_min`` .. ``run.step_max``) before the previous step holds it, and
+    ``proposal_held`` whether the depth set it (so that a shorter previous step holds it,
+    ``shrink``); a step whose proposal is shorter than the previous step /
+    ``run.step_growth``² (/ ``run.step_growth`` when not held) makes that one be retaken
+    (:func:`retake`).
     """
 
     scale: float
     limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
     #                   shrink, step_first, step_min, step_max, until, retaken
     proposed: float = np.inf
+    proposal_held: bool = True
 
 
 def window_mean(y: np.ndarray, depth: np.ndarray, width: float) -> np.ndarray:
@@ -84,11 +89,12 @@ def smoothed_group_depth(y: np.ndarray, depth: dict[str, np.ndarray], width: flo
 
 
 def _metric_factor(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str, np.ndarray],
-                   trial: float, max_change: float) -> tuple[float, str]:
-    """Factor at which Sd or qR of a group changes by ``max_change``, and which one.
+                   trial: float, run) -> tuple[float, str]:
+    """Factor at which Sd or qR of a group falls by ``run.max_change`` or rises by
+    ``run.max_rise``, and which of the two measures sets it.
 
-    The change of the profile worn with ``trial x depth`` is scaled linearly to
-    ``max_change``; a change of less than 1 nm counts as none (factor inf).
+    The change of the profile worn with ``trial x depth`` is scaled linearly to the limit;
+    a change of less than 1 nm counts as none (factor inf).
     """
     best, which = np.inf, "depth"
     for g in GROUPS:
@@ -97,9 +103,10 @@ def _metric_factor(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str,
             after = flange_metrics(worn_profile(profiles[g], y, trial * depth[g]))
         except (ValueError, InputError):  # the trial folds the profile or wears the flange
             return 0.5 * trial, "fold"  # out of shape: halve the depth-limited step
-        for name, change in (("Sd", abs(after.sd - before.sd)), ("qR", abs(after.qr - before.qr))):
-            if change > 1e-9 and trial * max_change / change < best:
-                best, which = trial * max_change / change, name
+        for name, change in (("Sd", after.sd - before.sd), ("qR", after.qr - before.qr)):
+            limit = run.max_rise if change > 0.0 else run.max_change
+            if abs(change) > 1e-9 and trial * limit / abs(change) < best:
+                best, which = trial * limit / abs(change), name
     return best, which
 
 
@@ -115,13 +122,13 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         raise PhysicsError("no wear in this wear step, so it cannot be scaled to run.max_depth; "
                            "use run.step_length = simulated or distance")
     f, why = run.max_depth / smoothed, "depth"
-    f_metric, which = _metric_factor(profiles, y, depth, f, run.max_change)
+    f_metric, which = _metric_factor(profiles, y, depth, f, run)
     if f_metric < f:  # once more from the metric-limited trial: the change is nearly linear
         f, why = f_metric, which
-        f_metric, which = _metric_factor(profiles, y, depth, f, run.max_change)
+        f_metric, which = _metric_factor(profiles, y, depth, f, run)
         f, why = min(f, f_metric), which if f_metric < f else why
     distance = f * simulated
-    proposed = min(max(distance, run.step_min), run.step_max)
+    proposed, held = min(max(distance, run.step_min), run.step_max), why == "depth"
     if previous is not None and distance > run.step_growth * previous:
         distance, why = run.step_growth * previous, "growth"
     elif previous is not None and why == "depth" and distance < previous / run.step_growth:
@@ -129,7 +136,7 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         # at most step_growth, still within the Sd and qR changes, and wear at most
         # step_growth times max_depth (a rate that jumps tenfold must not wear 1 mm)
         held = min(previous / run.step_growth, run.step_growth * distance)
-        f_metric, which = _metric_factor(profiles, y, depth, held / simulated, run.max_change)
+        f_metric, which = _metric_factor(profiles, y, depth, held / simulated, run)
         distance, why = (held, "shrink") if f_metric * simulated >= held else (
             f_metric * simulated, which)
     elif previous is None and distance > run.step_first:
@@ -142,29 +149,38 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         distance, why = cap, "retaken"
     while _folds(profiles, y, depth, distance / simulated) and distance > run.step_min:
         distance, why = max(0.5 * distance, run.step_min), "fold"
-    return StepChoice(distance / simulated, why, proposed)
+    return StepChoice(distance / simulated, why, proposed, held)
 
 
-def retake(distances: list[float], proposed: float, growth: float, step_min: float
-           ) -> tuple[int, float] | None:
+RETAKE_MARGIN = 0.9  # a retaken step is this much shorter than the longest it may be:
+#                     the next step's proposal, from the retaken step's new profiles,
+#                     comes out a little shorter than the one that set the retake
+
+
+def retake(distances: list[float], proposed: float, growth: float, step_min: float,
+           held: bool = True) -> tuple[int, float] | None:
     """Which of the latest steps to take again, shorter, and its new distance (m).
 
     ``distances`` are the distances of the steps that may still be retaken, the oldest
     first, after the distance of the step before them (``distances[0]``, kept, or None);
     ``proposed`` is the distance the next step's own limits allow
-    (:attr:`StepChoice.proposed`). The next step is held to at least the last one /
-    ``growth`` but to no more than ``growth x proposed`` (``shrink``), so the two stay
-    within ``growth`` of each other while the last step is at most ``growth² x proposed``.
-    A longer last step (the wear rate jumped within it by more than ``growth²``) is retaken
-    at ``growth² x proposed``; when that is shorter than the step before it allows (its
-    distance / ``growth``), that step is retaken instead, at ``growth³ x proposed``, and so
-    on back to the oldest step that may be retaken, which is shortened no further than the
-    kept step before it allows. Returns ``(i, distance)`` for ``distances[i]`` (i >= 1;
-    those after it are dropped), or None when the steps stand as they are.
+    (:attr:`StepChoice.proposed`) and ``held`` whether the depth set it
+    (:attr:`StepChoice.proposal_held`). A depth-limited next step is held to at least the
+    last one / ``growth`` but to no more than ``growth x proposed`` (``shrink``), so the two
+    stay within ``growth`` of each other while the last step is at most
+    ``bound = growth² x proposed``; one that the Sd or qR change set is not held, and
+    ``bound = growth x proposed``. A longer last step (the wear rate jumped within it) is
+    retaken at ``RETAKE_MARGIN x bound``; when that is shorter than the step before it allows
+    (its distance / ``growth``), that step is retaken instead, at ``growth`` times that,
+    and so on back to the oldest step that may be retaken, which is shortened no further
+    than the kept step before it allows. Returns ``(i, distance)`` for ``distances[i]``
+    (i >= 1; those after it are dropped), or None when the steps stand as they are.
     """
-    i, target = len(distances) - 1, max(growth * growth * proposed, step_min)
-    if i < 1 or distances[i] <= target * (1.0 + 1e-9):
+    i = len(distances) - 1
+    bound = max((growth if held else 1.0) * growth * proposed, step_min)
+    if i < 1 or distances[i] <= bound * (1.0 + 1e-9):
         return None
+    target = max(RETAKE_MARGIN * bound, step_min)
     while distances[i - 1] is not None and target < distances[i - 1] / growth:
         if i == 1:  # the step before cannot be retaken: shorten as far as it allows
             target = distances[0] / growth
@@ -212,5 +228,6 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
     else:
         choice = robust_choice(run, simulated, y, depth, profiles, previous, cap)
     if remaining is not None and choice.scale * simulated > remaining:
-        choice = StepChoice(remaining / simulated, "until", choice.proposed)
+        choice = StepChoice(remaining / simulated, "until", choice.proposed,
+                            choice.proposal_held)
     return choice
