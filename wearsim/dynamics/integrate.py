@@ -198,10 +198,16 @@ def adaptive_steps(x, j0, j1, final, h_out, inp, mem, timers, hist, info, npass,
     """Heun steps of controlled size over the output intervals j0 .. j1 (output j at
     t = j h_out; x is advanced in place), storing outputs j0 .. j1 - 1 (and j1 when
     ``final``). A step whose local error (:func:`_scaled_error`) exceeds 1 is taken back
-    and retried shorter; the next step's size is h (0.9 / err^(1/2)), within [h / 5, 2 h]
-    and at most ``ctl[1]`` (no growth just after a rejection). Steps end on the output
-    times. ``ctl`` = (step size carried between calls, largest step, accepted steps,
-    rejected steps). Returns (status, time, output index) as :func:`heun_steps`."""
+    and retried at h max(0.2, 0.9 / err^(1/2)). The next step's size comes from a PI
+    controller, h 0.9 err^(-0.35) err_prev^0.1 (err_prev the previous accepted step's
+    error; Gustafsson 1991, ACM TOMS 17, 533-554; Hairer & Wanner 1996, §IV.2), within
+    [h / 5, 2 h] and at most ``ctl[1]`` (no growth just after a rejection): where the
+    steps sit at the stability limit of a stiff mode, the elementary controller
+    h 0.9 / err^(1/2) oscillates about it and a quarter of its tries are rejected; the PI
+    controller settles there (gains measured, docs/methods.md §4). Steps end on
+    the output times. ``ctl`` = (step size carried between calls, largest step, accepted
+    steps, rejected steps, err_prev). Returns (status, time, output index) as
+    :func:`heun_steps`."""
     nx = x.size
     k1 = np.zeros(nx)
     k2 = np.zeros(nx)
@@ -250,7 +256,9 @@ def adaptive_steps(x, j0, j1, final, h_out, inp, mem, timers, hist, info, npass,
             if not _heun_update(x, hh, k1, k2, info):
                 return S_DIVERGE, t, j
             ctl[2] += 1
-            grow = 0.9 / math.sqrt(max(err, 1e-8))
+            e = max(err, 1e-8)
+            grow = 0.9 * e ** -0.35 * ctl[4] ** 0.1
+            ctl[4] = max(e, 1e-4)  # floored: after a nearly exact step the next may grow
             proposed = min(h_max, hh * min(1.0 if rejected else 2.0, max(0.2, grow)))
             # a step cut short by the output time says nothing against the longer one
             h = max(h, proposed) if hh < h and not rejected else proposed

@@ -541,7 +541,7 @@ def _simulate_adaptive(model, n_intervals, output_step, first_step, control, x, 
         raise InputError("need a tolerance > 0 and a largest step > 0",
                          field="simulation.tolerance")
     atol = _tolerances(model, control)
-    ctl = np.array([min(first_step, control.max_step), control.max_step, 0.0, 0.0])
+    ctl = np.array([min(first_step, control.max_step), control.max_step, 0.0, 0.0, 1.0])
     chunk = n_intervals if progress is None else max(1, n_intervals // 50)
     j = 0
     while True:
