@@ -47,7 +47,11 @@ class _Step:
     conicity: tuple = ()
     dropped: int = 0
     retakes: int = 0
-    proposal_held: bool = True
+
+    @property
+    def longest_previous(self) -> float:
+        """Held as the robust steps hold a depth-limited step (no Sd or qR limit here)."""
+        return 4 * self.proposed
 
     @property
     def scale(self) -> float:

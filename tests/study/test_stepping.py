@@ -64,7 +64,7 @@ def test_robust_step_on_the_tread_is_set_by_the_smoothed_depth():
     run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9, max_rise=1e-3)
     depth = _tread_depth()
     c = step_choice(run, 280.0, Y, depth, initial_profiles(_case()))
-    assert c.limited_by == "depth" and c.proposal_held
+    assert c.limited_by == "depth" and c.longest_previous == pytest.approx(4 * c.proposed)
     assert c.scale * smoothed_group_depth(Y, depth, run.depth_window) == pytest.approx(1e-4)
 
 
@@ -72,13 +72,15 @@ def test_robust_step_on_the_tread_holds_the_rise_of_sd():
     # the tread worn 0.1 mm deep lowers the datum 10 mm below the flange's Sd point by
     # about that much, where the flange face leans some 20 degrees from vertical: Sd rises
     # by some hundredths of a millimetre, so max_rise (5 um) sets a shorter step, at which
-    # the rise is max_rise (linear in the depth, Archard), and that step is not held
+    # the rise is max_rise (linear in the depth, Archard), and that step is not held: it
+    # stays within step_growth (2) of a previous step of at most twice its own distance
     profiles = initial_profiles(_case())
     depth = _tread_depth()
     run = _run(max_depth=1e-4, step_max=1e9, step_min=1.0, step_first=1e9)
     free = run.max_depth / smoothed_group_depth(Y, depth, run.depth_window)
     c = step_choice(run, 280.0, Y, depth, profiles)
-    assert c.limited_by in ("Sd", "qR") and c.scale < free / 2 and not c.proposal_held
+    assert c.limited_by in ("Sd", "qR") and c.scale < free / 2
+    assert c.longest_previous == pytest.approx(2 * c.proposed)
     before = flange_metrics(profiles["outer"])
     after = flange_metrics(worn_profile(profiles["outer"], Y, c.scale * depth["outer"]))
     assert after.sd - before.sd > 0.0 and after.qr - before.qr > 0.0
@@ -177,26 +179,39 @@ def test_the_proposal_is_the_distance_the_step_limits_allow_before_any_hold():
     assert c.limited_by == "retaken" and c.scale * 280.0 == pytest.approx(free / 3)
 
 
-@pytest.mark.parametrize(("distances", "proposed", "held", "expected"), [
-    # worked by hand with growth 2, step_min 1: a depth-limited next step would be held to
-    # min(last / 2, 2 x proposed), so a last step longer than bound = 4 x proposed is
-    # retaken, at 0.9 x bound (RETAKE_MARGIN); one the Sd or qR change set is not held:
-    # bound = 2 x proposed
-    ([500.0, 500.0, 500.0], 100.0, True, (2, 360.0)),   # 360 >= 500/2: the last, at 360
-    ([500.0, 500.0, 500.0], 130.0, True, None),         # 500 <= 520: the next is held to 250
-    ([500.0, 500.0, 500.0], 50.0, True, (1, 360.0)),    # 180 < 500/2: the one before, at 360
-    ([None, 500.0], 10.0, True, (1, 36.0)),             # nothing kept before: as short as needed
-    ([500.0, 300.0], 10.0, True, (1, 250.0)),           # the kept step allows no shorter than 250
-    ([500.0, 250.0], 10.0, True, None),                 # ... and 250 is already there
-    ([500.0, 500.0, 500.0, 500.0], 1.0, True, (1, 250.0)),  # back to the oldest, held by the kept
-    ([None, 16.0, 8.0], 1.0, True, (1, 7.2)),           # 3.6 < 16/2: the one before, at 7.2
-    ([500.0], 1.0, True, None),                         # no step that may be retaken
-    ([500.0, 500.0, 500.0], 200.0, False, (2, 360.0)),  # 500 > 2 x 200: the last, at 360
-    ([500.0, 500.0, 500.0], 200.0, True, None),         # held: 500 <= 800
-    ([500.0, 500.0, 500.0], 260.0, False, None),        # 500 <= 520
+@pytest.mark.parametrize(("distances", "longest", "expected"), [
+    # worked by hand with growth 2, step_min 1: a last step longer than ``longest`` (for a
+    # depth-limited next step 4 x its proposal, for one the Sd change set 2 x it) is retaken
+    # at 0.9 x longest (RETAKE_MARGIN), or one before it, at twice what the next allows
+    ([500.0, 500.0, 500.0], 400.0, (2, 360.0)),    # 360 >= 500/2: the last, at 360
+    ([500.0, 500.0, 500.0], 520.0, None),          # 500 <= 520: the next is held to 250
+    ([500.0, 500.0, 500.0], 200.0, (1, 360.0)),    # 180 < 500/2: the one before, at 360
+    ([None, 500.0], 40.0, (1, 36.0)),              # nothing kept before: as short as needed
+    ([500.0, 300.0], 40.0, (1, 250.0)),            # the kept step allows no shorter than 250
+    ([500.0, 250.0], 40.0, None),                  # ... and 250 is already there
+    ([500.0, 500.0, 500.0, 500.0], 4.0, (1, 250.0)),  # back to the oldest, held by the kept
+    ([None, 16.0, 8.0], 4.0, (1, 7.2)),            # 3.6 < 16/2: the one before, at 7.2
+    ([500.0], 4.0, None),                          # no step that may be retaken
+    ([500.0, 500.0, 500.0], 0.5, (1, 250.0)),      # below step_min: at least 1, then back
 ])
-def test_retake_goes_back_as_far_as_the_jump_needs(distances, proposed, held, expected):
+def test_retake_goes_back_as_far_as_the_jump_needs(distances, longest, expected):
     from wearsim.study.stepping import retake
 
-    got = retake(distances, proposed, growth=2.0, step_min=1.0, held=held)
+    got = retake(distances, longest, growth=2.0, step_min=1.0)
     assert got == (None if expected is None else pytest.approx(expected))
+
+
+def test_a_held_step_that_the_sd_change_cuts_allows_a_shorter_previous_step():
+    """A depth-limited step after a much longer one is held to previous / 2 but not past
+    the distance at which Sd changes by max_change (m): it stays within 2 of a previous
+    step of at most 2 m, not 4 x its proposal (a pair 2.035 apart on the USFD network)."""
+    profiles = initial_profiles(_case())
+    depth = _tread_depth(peak=1e-6, centre=0.0375, width=0.006)  # on the flange face
+    run = _run(max_depth=1e-3, max_change=2e-5, step_max=1e9, step_min=1.0, step_first=1e9)
+    m = step_choice(run, 280.0, Y, depth, profiles).scale * 280.0  # Sd- or qR-limited
+    smoothed = smoothed_group_depth(Y, depth, run.depth_window)
+    run = dataclasses.replace(run, max_depth=smoothed * (m / 1.5) / 280.0)
+    c = step_choice(run, 280.0, Y, depth, profiles, previous=4 * m)
+    assert c.proposed == pytest.approx(m / 1.5, rel=1e-6)  # the depth's own distance
+    assert c.limited_by in ("Sd", "qR") and c.scale * 280.0 == pytest.approx(m, rel=0.05)
+    assert c.longest_previous == pytest.approx(2 * m, rel=0.05)  # not 4 x m / 1.5

@@ -82,7 +82,7 @@ class StepResult:
     rails: tuple | None = None            # wear.rail: SectionRail per section (study.railstep)
     limited_by: str = "simulated"         # what set the step's distance (study.stepping)
     proposed: float = np.inf              # the distance its own limits allowed, m
-    proposal_held: bool = True            # the depth set it (study.stepping.retake)
+    longest_previous: float = np.inf      # the longest step before it within step_growth, m
     dropped: int = 0                      # steps run and dropped to retake it (lookback)
     retakes: int = 0                      # times it was retaken
     # non-Hertzian tables of the step (each distinct one once): positions, and those whose
@@ -393,7 +393,7 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                       metrics=_worn_metrics(index, after),
                       conicity=conicity, tables_after=tables_after,
                       rails=rail_steps, limited_by=choice.limited_by,
-                      proposed=choice.proposed, proposal_held=choice.proposal_held,
+                      proposed=choice.proposed, longest_previous=choice.longest_previous,
                       contact_positions=unsettled[0], contact_unsettled=unsettled[1],
                       wear_patches=_wear_count(sections, "patch_rebuilds"),
                       wear_unsettled=_wear_count(sections, "patch_unsettled"))
@@ -531,8 +531,8 @@ def _retaken(case: Case, window: list[_Taken], step: StepResult, seconds: float,
     start = tired[-1] + 1 if tired else 0
     if start > 0:
         kept = window[start - 1].step.distance
-    redo = retake([kept, *(t.step.distance for t in window[start:])], step.proposed,
-                  case.run.step_growth, case.run.step_min, step.proposal_held)
+    redo = retake([kept, *(t.step.distance for t in window[start:])], step.longest_previous,
+                  case.run.step_growth, case.run.step_min)
     if redo is None:
         return None
     j = start + redo[0] - 1

@@ -33,9 +33,9 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   (``fold``). A step that ends the run
   (``run.until.distance``) is shortened to end there. Where the next step's own limits
   allow less than the last step / ``run.step_growth``² (the rate jumped within it; / g
-  where the Sd or qR change set that distance, which is not held), the runner retakes the
-  last step, or one up to ``run.step_lookback`` steps back, shorter (:func:`retake`,
-  ``retaken``).
+  where the Sd or qR change sets that distance, which is not held: the choice's
+  ``longest_previous``), the runner retakes the last step, or one up to
+  ``run.step_lookback`` steps back, shorter (:func:`retake`, ``retaken``).
 """
 
 from __future__ import annotations
@@ -55,17 +55,18 @@ class StepChoice:
 
     ``proposed`` is the distance (m) the step's own limits allow (depth, Sd, qR, within
     ``run.step_min`` .. ``run.step_max``) before the previous step holds it, and
-    ``proposal_held`` whether the depth set it (so that a shorter previous step holds it,
-    ``shrink``); a step whose proposal is shorter than the previous step /
-    ``run.step_growth``² (/ ``run.step_growth`` when not held) makes that one be retaken
-    (:func:`retake`).
+    ``longest_previous`` the longest previous step (m) it can stay within
+    ``run.step_growth`` = g of: a depth-limited step is held to the previous one / g, but to
+    no more than g times its proposal and the distance at which Sd or qR reach their limits
+    (``shrink``), so ``g min(g proposed, that distance)``; a step that the Sd or qR change
+    set is not held, ``g proposed``. A longer previous step is retaken (:func:`retake`).
     """
 
     scale: float
     limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
     #                   shrink, step_first, step_min, step_max, until, retaken
     proposed: float = np.inf
-    proposal_held: bool = True
+    longest_previous: float = np.inf
 
 
 def window_mean(y: np.ndarray, depth: np.ndarray, width: float) -> np.ndarray:
@@ -127,16 +128,18 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         f, why = f_metric, which
         f_metric, which = _metric_factor(profiles, y, depth, f, run)
         f, why = min(f, f_metric), which if f_metric < f else why
-    distance = f * simulated
-    proposed, held = min(max(distance, run.step_min), run.step_max), why == "depth"
-    if previous is not None and distance > run.step_growth * previous:
-        distance, why = run.step_growth * previous, "growth"
-    elif previous is not None and why == "depth" and distance < previous / run.step_growth:
+    distance, g = f * simulated, run.step_growth
+    proposed = min(max(distance, run.step_min), run.step_max)
+    longest = g * min(g * proposed, f_metric * simulated) if why == "depth" else g * proposed
+    if previous is not None and distance > g * previous:
+        distance, why = g * previous, "growth"
+    elif previous is not None and why == "depth" and distance < previous / g:
         # the depth rate jumped (e.g. flange cells crossing Jendel's k1 pressure): shorten by
         # at most step_growth, still within the Sd and qR changes, and wear at most
         # step_growth times max_depth (a rate that jumps tenfold must not wear 1 mm)
-        held = min(previous / run.step_growth, run.step_growth * distance)
+        held = min(previous / g, g * distance)
         f_metric, which = _metric_factor(profiles, y, depth, held / simulated, run)
+        longest = g * min(g * proposed, f_metric * simulated)
         distance, why = (held, "shrink") if f_metric * simulated >= held else (
             f_metric * simulated, which)
     elif previous is None and distance > run.step_first:
@@ -149,7 +152,7 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
         distance, why = cap, "retaken"
     while _folds(profiles, y, depth, distance / simulated) and distance > run.step_min:
         distance, why = max(0.5 * distance, run.step_min), "fold"
-    return StepChoice(distance / simulated, why, proposed, held)
+    return StepChoice(distance / simulated, why, proposed, max(longest, g * run.step_min))
 
 
 RETAKE_MARGIN = 0.9  # a retaken step is this much shorter than the longest it may be:
@@ -157,30 +160,25 @@ RETAKE_MARGIN = 0.9  # a retaken step is this much shorter than the longest it m
 #                     comes out a little shorter than the one that set the retake
 
 
-def retake(distances: list[float], proposed: float, growth: float, step_min: float,
-           held: bool = True) -> tuple[int, float] | None:
+def retake(distances: list[float], longest: float, growth: float, step_min: float
+           ) -> tuple[int, float] | None:
     """Which of the latest steps to take again, shorter, and its new distance (m).
 
     ``distances`` are the distances of the steps that may still be retaken, the oldest
     first, after the distance of the step before them (``distances[0]``, kept, or None);
-    ``proposed`` is the distance the next step's own limits allow
-    (:attr:`StepChoice.proposed`) and ``held`` whether the depth set it
-    (:attr:`StepChoice.proposal_held`). A depth-limited next step is held to at least the
-    last one / ``growth`` but to no more than ``growth x proposed`` (``shrink``), so the two
-    stay within ``growth`` of each other while the last step is at most
-    ``bound = growth² x proposed``; one that the Sd or qR change set is not held, and
-    ``bound = growth x proposed``. A longer last step (the wear rate jumped within it) is
-    retaken at ``RETAKE_MARGIN x bound``; when that is shorter than the step before it allows
-    (its distance / ``growth``), that step is retaken instead, at ``growth`` times that,
-    and so on back to the oldest step that may be retaken, which is shortened no further
-    than the kept step before it allows. Returns ``(i, distance)`` for ``distances[i]``
-    (i >= 1; those after it are dropped), or None when the steps stand as they are.
+    ``longest`` is the longest previous step the next step can stay within ``growth`` of
+    (:attr:`StepChoice.longest_previous`). A longer last step (the wear rate jumped within
+    it) is retaken at ``RETAKE_MARGIN x longest``; when that is shorter than the step before
+    it allows (its distance / ``growth``), that step is retaken instead, at ``growth`` times
+    that, and so on back to the oldest step that may be retaken, which is shortened no
+    further than the kept step before it allows. Returns ``(i, distance)`` for
+    ``distances[i]`` (i >= 1; those after it are dropped), or None when the steps stand as
+    they are.
     """
     i = len(distances) - 1
-    bound = max((growth if held else 1.0) * growth * proposed, step_min)
-    if i < 1 or distances[i] <= bound * (1.0 + 1e-9):
+    if i < 1 or distances[i] <= longest * (1.0 + 1e-9):
         return None
-    target = max(RETAKE_MARGIN * bound, step_min)
+    target = max(RETAKE_MARGIN * longest, step_min)
     while distances[i - 1] is not None and target < distances[i - 1] / growth:
         if i == 1:  # the step before cannot be retaken: shorten as far as it allows
             target = distances[0] / growth
@@ -229,5 +227,5 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
         choice = robust_choice(run, simulated, y, depth, profiles, previous, cap)
     if remaining is not None and choice.scale * simulated > remaining:
         choice = StepChoice(remaining / simulated, "until", choice.proposed,
-                            choice.proposal_held)
+                            choice.longest_previous)
     return choice
