@@ -208,6 +208,17 @@ def test_progress_plain_lines_live_bars_and_quiet():
     assert "0.28 km done, 0.28 km to go" in lines[0] and "left" in lines[0]
     assert "0.56 km done, 0.00 km to go" in lines[1]
     assert "0.42 km done, 0.14 km to go" in lines[2] and bar.done == 2
+    # resumed after 3 steps of 100, 200 and 300 m: a retaken step 2, one of the file's
+    # steps that the resumed run rebuilt, replaces steps 2 and 3 in the distance shown
+    case4 = wearsim.load_case(CASE, ["run.steps=4"])
+    resumed = io.StringIO()
+    with RunProgress(case4, first=4, done_distance=600.0, done_steps=(100.0, 200.0, 300.0),
+                     stream=resumed) as bar:
+        bar.step(SimpleNamespace(index=2, distance=150.0), 1.0, "step 2/4")
+        assert bar.distance == pytest.approx(250.0) and bar.done == 0
+        bar.step(SimpleNamespace(index=3, distance=150.0), 1.0, "step 3/4")
+        bar.step(SimpleNamespace(index=4, distance=150.0), 1.0, "step 4/4")
+        assert bar.distance == pytest.approx(550.0) and bar.done == 1
     live = _Terminal()
     with RunProgress(case, stream=live) as bar:
         assert bar.live

@@ -113,19 +113,20 @@ def run(case: Case | str | Path, path: str | Path | None = None, *, resume: bool
     from wearsim.study.runner import run_case
 
     path = Path(path)
-    first, done_distance = _resume_point(path) if resume and path.exists() else (1, 0.0)
-    with RunProgress(case, first=first, done_distance=done_distance,
+    first, done = _resume_point(path) if resume and path.exists() else (1, ())
+    with RunProgress(case, first=first, done_distance=sum(done), done_steps=done,
                      quiet=not progress) as bar:
         run_case(case, path, resume=resume, force=force, progress=bar.simulation,
                  report=lambda step, s: bar.step(step, s, step_line(case, step, s)))
     return RunFile(path)
 
 
-def _resume_point(path: Path) -> tuple[int, float]:
+def _resume_point(path: Path) -> tuple[int, tuple[float, ...]]:
+    """The step a resumed run starts with and the distances (m) of the steps before it."""
     from wearsim.results.runfile import run_wear_totals
 
     totals = run_wear_totals(path)
-    return totals.steps + 1, totals.distance
+    return totals.steps + 1, totals.distances
 
 
 def _run_in_memory(case: Case, progress: bool):

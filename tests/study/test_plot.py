@@ -145,3 +145,10 @@ def test_cli_prints_paths_and_exits_2_on_a_bad_file(run_file, tmp_path, monkeypa
     result = CliRunner().invoke(cli, ["plot", str(junk)])
     assert result.exit_code == 2
     assert "not a readable HDF5 file" in result.output
+
+
+def test_titles_name_the_wear_law_where_it_is_not_archards(run_file):
+    run = plots.read_run(run_file)
+    assert run.law == "archard" and plots._title(run, "x") == f"{run.case_name} (jendel): x"
+    usfd = plots.RunRecord(run.path, "network_usfd", "jendel", run.initial, run.steps, "usfd")
+    assert plots._title(usfd, "x") == "network_usfd (jendel, usfd wear): x"

@@ -675,6 +675,7 @@ class RunTotals:
     wall_time: float                    # s, the steps' computing time (NaN if not stored)
     model: str
     parameters: dict[str, Any]
+    distances: tuple[float, ...] = ()   # m, of each step, in order
 
 
 def run_wear_totals(path: str | Path | h5py.File, steps: int | None = None) -> RunTotals:
@@ -712,7 +713,8 @@ def run_wear_totals(path: str | Path | h5py.File, steps: int | None = None) -> R
             wall_time=math.fsum(float(g.attrs.get("wall_time", math.nan)) for g in groups),
             model=str(f.attrs.get("wear_model", "")),
             parameters={k: _attr_value(v) for k, v in f["parameters"].attrs.items()}
-            if "parameters" in f else {})
+            if "parameters" in f else {},
+            distances=tuple(float(g.attrs["distance"]) for g in groups))
 
 
 def _attr_value(value: Any) -> Any:

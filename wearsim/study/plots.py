@@ -50,13 +50,14 @@ class StepRecord:
 
 @dataclass(frozen=True)
 class RunRecord:
-    """A run file's case name, wear model, initial profiles and complete steps."""
+    """A run file's case name, wear model and law, initial profiles and complete steps."""
 
     path: Path
     case_name: str
     model: str
     initial: dict[str, tuple[np.ndarray, np.ndarray]]
     steps: tuple[StepRecord, ...]
+    law: str = "archard"  # wear.law (files from before it: archard)
 
 
 def read_run(path: str | Path) -> RunRecord:
@@ -79,9 +80,11 @@ def read_run(path: str | Path) -> RunRecord:
                      if v.attrs.get("complete", False)]
         except KeyError as exc:
             raise InputError(f"incomplete run file: {exc}", **bad) from None
+        law = f["parameters"].attrs.get("wear.law", "archard") if "parameters" in f else "archard"
         return RunRecord(path=path, case_name=str(f.attrs.get("case_name", path.stem)),
                          model=str(f.attrs.get("wear_model", "")), initial=initial,
-                         steps=tuple(steps))
+                         steps=tuple(steps),
+                         law=law.decode() if isinstance(law, bytes) else str(law))
 
 
 def _read_step(index: int, g: h5py.Group) -> StepRecord:
@@ -119,7 +122,9 @@ def depth_unit(deepest: float) -> tuple[float, str]:
 
 
 def _title(run: RunRecord, what: str) -> str:
-    return f"{run.case_name} ({run.model}): {what}"
+    law = run.law
+    pipeline = run.model if law == "archard" else f"{run.model}, {law} wear"
+    return f"{run.case_name} ({pipeline}): {what}"
 
 
 def profiles_figure(run: RunRecord, path: str | Path) -> Path:

@@ -9,8 +9,10 @@ writes one plain line per completed step instead. Internal: the command line and
 
 from __future__ import annotations
 
+import math
 import sys
 import time
+from collections.abc import Sequence
 from typing import TextIO
 
 from wearsim.case.schema import Case
@@ -118,6 +120,9 @@ class RunProgress:
         Index of the first step to run (> 1 when a run is resumed).
     done_distance : float
         Distance [m] of the steps already in the file when a run is resumed.
+    done_steps : sequence of float, optional
+        Their distances [m], in order (the last ones, at least): a step the resumed run
+        retakes from among them replaces them in the distance shown.
     quiet : bool
         No output at all.
     stream : text stream, optional
@@ -125,7 +130,8 @@ class RunProgress:
     """
 
     def __init__(self, case: Case, *, first: int = 1, done_distance: float = 0.0,
-                 quiet: bool = False, stream: TextIO | None = None):
+                 done_steps: Sequence[float] = (), quiet: bool = False,
+                 stream: TextIO | None = None):
         self.case = case
         self.first = first
         self.quiet = quiet
@@ -135,7 +141,10 @@ class RunProgress:
         self.distance = float(done_distance)  # m run so far, steps of the file included
         self._first_distance = float(done_distance)
         self.done = 0
-        self._distances: list[float] = []  # m, of this invocation's steps
+        # m, of the file's last steps (from index _start_index) and this invocation's
+        self._distances: list[float] = [float(d) for d in done_steps]
+        self._start_index = first - len(self._distances)
+        self._before = float(done_distance) - math.fsum(self._distances)  # steps before them
         self._bar = None
         self._start = time.perf_counter()
         self._steps_time = 0.0  # s from the start to the end of the last completed step
@@ -174,7 +183,7 @@ class RunProgress:
         """Time left [s] by steps and, where the run's distance is known, by distance."""
         to_run = None if self.target is None else max(self.target - self.distance, 0.0)
         return eta_seconds(self._steps_time, self.done, self.todo,
-                           self.distance - self._first_distance, to_run)
+                           max(self.distance - self._first_distance, 0.0), to_run)
 
     def _distance_note(self) -> str:
         note = f"{self.distance / 1e3:.2f} km"
@@ -209,10 +218,10 @@ class RunProgress:
     def step(self, step, seconds: float, line: str = "") -> None:
         """A completed step (its distance) and its summary ``line``; a retaken step replaces
         the steps from its index on."""
-        del self._distances[max(step.index - self.first, 0):]
+        del self._distances[max(step.index - self._start_index, 0):]
         self._distances.append(step.distance)
-        self.done = len(self._distances)
-        self.distance = self._first_distance + sum(self._distances)
+        self.done = max(self._start_index + len(self._distances) - self.first, 0)
+        self.distance = self._before + math.fsum(self._distances)
         self._steps_time = time.perf_counter() - self._start
         if self.quiet:
             return
