@@ -3,7 +3,8 @@
 The wear steps are stand-ins here: each step's own limits allow a distance that depends on
 where the run is (a wear rate that jumps fivefold between 10 000 and 11 000 km, as the
 worn outer flanges of the network runs do), held by the previous step the way the robust
-steps are (at most twice it, at least half it, but no more than twice the proposal). The
+steps are (at most twice it, at least half it, but no more than twice the proposal, and
+no longer than a retaken step before it). The
 expected behaviour is worked by hand from the rules of docs/methods.md §10: without
 retakes the step after the jump is 2.5 times shorter than the one before; with them every
 step is within twice its neighbours, and a resumed run, which simulates its last steps
@@ -60,12 +61,15 @@ class _Step:
 
 def _stand_in(calls: list):
     def wear_step(case, index, profiles, tables=None, progress=None, pool=None, rails=None,
-                  previous=None, remaining=None, cap=None, sections=None, choice=None):
+                  previous=None, remaining=None, cap=None, sections=None, choice=None,
+                  after_retake=False):
         calls.append((index, sections is not None))
         start = profiles["outer"]
         proposed = _allowed(start)
         distance, why = proposed, "depth"
-        if previous is not None and distance > 2 * previous:
+        if after_retake and distance > previous:
+            distance, why = previous, "held"
+        elif previous is not None and distance > 2 * previous:
             distance, why = 2 * previous, "growth"
         elif previous is not None and distance < previous / 2:
             distance, why = min(previous / 2, 2 * proposed), "shrink"
@@ -130,6 +134,10 @@ def test_retaken_steps_stay_within_twice_their_neighbours(stand_ins):
     assert max(_ratios(steps[:-1])) <= 2.0 + 1e-12  # the last step ends at run.until
     assert [s.index for s in steps] == list(range(1, len(steps) + 1))
     assert sum(s.distance for s in steps) == pytest.approx(2.0e7)
+    # the step after a retaken one does not grow past it (held): iter_steps says which
+    after = [(a, b) for a, b in zip(steps, steps[1:], strict=False) if a.limited_by == "retaken"]
+    assert after and all(b.distance <= a.distance * (1 + 1e-12) for a, b in after)
+    assert any(b.limited_by == "held" for _, b in after)
     # each step starts where the one before ended
     for a, b in zip(steps, steps[1:], strict=False):
         assert b.profiles_before["outer"] == pytest.approx(a.profiles_after["outer"])

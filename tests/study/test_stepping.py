@@ -103,6 +103,13 @@ def test_robust_step_stays_within_step_growth_of_the_previous_and_in_bounds():
     assert c.limited_by == "shrink" and c.scale * 280.0 == pytest.approx(free * 2)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 1.5)
     assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
+    # after a retaken step: no growth past it, and a shorter proposal stands
+    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free / 1.5,
+                    after_retake=True)
+    assert c.limited_by == "held" and c.scale * 280.0 == pytest.approx(free / 1.5)
+    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 1.5,
+                    after_retake=True)
+    assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
     c = step_choice(_run(step_max=free / 3, step_first=1e9, max_rise=1e-2), 280.0, Y,
                     _tread_depth(), profiles)
     assert c.limited_by == "step_max" and c.scale * 280.0 == pytest.approx(free / 3)

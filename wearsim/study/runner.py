@@ -320,7 +320,8 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
               tables: dict[int, dict[str, ContactTable]] | None = None,
               pool: Executor | None = None, rails: dict | None = None,
               previous: float | None = None, remaining: float | None = None,
-              cap: float | None = None, choice: StepChoice | None = None) -> StepResult:
+              cap: float | None = None, choice: StepChoice | None = None,
+              after_retake: bool = False) -> StepResult:
     """One wear step from the ``profiles`` of the outer and inner wheel groups.
 
     ``sections`` may hold the step's simulations already done (``wearsim compare``
@@ -332,8 +333,9 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     section and side before the step (``wear.rail``; default the new rails).
     ``previous`` is the previous step's distance and ``remaining`` the distance left
     to ``run.until.distance`` (m), for the step length (:mod:`wearsim.study.stepping`);
-    ``cap`` (m) shortens a retaken step (given with its ``sections``); ``choice`` is the
-    distance of a step rebuilt for a resumed run (its stored scale and what set it).
+    ``cap`` (m) shortens a retaken step (given with its ``sections``) and ``after_retake``
+    holds the step after one; ``choice`` is the distance of a step rebuilt for a resumed
+    run (its stored scale and what set it).
     """
     unsettled = (0, 0)
     if sections is None:
@@ -369,7 +371,7 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     mass = sections[0].simulation.total_mass
     if choice is None:
         choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass,
-                             cap)
+                             cap, after_retake)
     scale = choice.scale
     depth = {w: d * scale for w, d in depth.items()}
     volume = {w: v * scale for w, v in volume.items()}
@@ -621,8 +623,10 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
                 break
             t0 = time.perf_counter()
             try:
+                after_retake = bool(window) and window[-1].step.limited_by == "retaken"
                 step = wear_step(case, index, profiles, tables=tables, progress=progress,
-                                 pool=pool, rails=rails, previous=previous, remaining=remaining)
+                                 pool=pool, rails=rails, previous=previous, remaining=remaining,
+                                 after_retake=after_retake)
                 now = _Taken(step, time.perf_counter() - t0, rails, previous, remaining,
                              distance, before)
                 again = (_retaken(case, window, step, now.seconds, kept, pool)

@@ -35,7 +35,10 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   allow less than the last step / ``run.step_growth``² (the rate jumped within it; / g
   where the Sd or qR change sets that distance, which is not held: the choice's
   ``longest_previous``), the runner retakes the last step, or one up to
-  ``run.step_lookback`` steps back, shorter (:func:`retake`, ``retaken``).
+  ``run.step_lookback`` steps back, shorter (:func:`retake`, ``retaken``). The step after
+  a retaken one does not grow past it (``held``): the rate jumped close ahead, and an
+  adaptive ODE solver likewise lets no step grow right after a rejected one (Hairer,
+  Nørsett & Wanner 1993, *Solving Ordinary Differential Equations I*, §II.4).
 """
 
 from __future__ import annotations
@@ -64,7 +67,7 @@ class StepChoice:
 
     scale: float
     limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
-    #                   shrink, step_first, step_min, step_max, until, retaken
+    #                   shrink, held, step_first, step_min, step_max, until, retaken
     proposed: float = np.inf
     longest_previous: float = np.inf
 
@@ -113,10 +116,11 @@ def _metric_factor(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str,
 
 def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
                   profiles: dict[str, Profile], previous: float | None,
-                  cap: float | None = None) -> StepChoice:
+                  cap: float | None = None, after_retake: bool = False) -> StepChoice:
     """The ``robust`` step factor (module docstring); ``depth`` is for ``simulated`` m.
 
-    ``cap`` (m) shortens a retaken step (:func:`retake`).
+    ``cap`` (m) shortens a retaken step (:func:`retake`); ``after_retake``: the previous
+    step was retaken, so this one is held to its distance (``held``).
     """
     smoothed = smoothed_group_depth(y, depth, run.depth_window)
     if smoothed <= 0.0:
@@ -131,7 +135,9 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
     distance, g = f * simulated, run.step_growth
     proposed = min(max(distance, run.step_min), run.step_max)
     longest = g * min(g * proposed, f_metric * simulated) if why == "depth" else g * proposed
-    if previous is not None and distance > g * previous:
+    if after_retake and previous is not None and distance > previous:
+        distance, why = previous, "held"
+    elif previous is not None and distance > g * previous:
         distance, why = g * previous, "growth"
     elif previous is not None and why == "depth" and distance < previous / g:
         # the depth rate jumped (e.g. flange cells crossing Jendel's k1 pressure): shorten by
@@ -201,7 +207,7 @@ def _folds(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str, np.ndar
 def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
                 profiles: dict[str, Profile], previous: float | None = None,
                 remaining: float | None = None, vehicle_mass: float | None = None,
-                cap: float | None = None) -> StepChoice:
+                cap: float | None = None, after_retake: bool = False) -> StepChoice:
     """The step factor of ``run.step_length`` (a :class:`~wearsim.case.schema.RunSpec`).
 
     ``depth`` holds the outer and inner group depths (m) of the ``simulated`` distance (m),
@@ -209,7 +215,8 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
     distance (m) and ``remaining`` the distance left to ``run.until.distance`` (m).
     With ``run.step_length = tonnage`` a step is ``step_tonnage`` (MGT) of passes of the
     vehicle of mass ``vehicle_mass`` (kg) over the (network-weighted) sections. ``cap``
-    (m, ``robust`` only) is the distance of a retaken step (:func:`retake`).
+    (m, ``robust`` only) is the distance of a retaken step (:func:`retake`);
+    ``after_retake`` says that the previous step was one (``robust`` only: no growth).
     """
     if run.step_length == "simulated":
         choice = StepChoice(1.0, "simulated")
@@ -224,7 +231,8 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
                                "run.max_depth; use run.step_length = simulated or distance")
         choice = StepChoice(run.max_depth / deepest, "max_depth")
     else:
-        choice = robust_choice(run, simulated, y, depth, profiles, previous, cap)
+        choice = robust_choice(run, simulated, y, depth, profiles, previous, cap,
+                               after_retake)
     if remaining is not None and choice.scale * simulated > remaining:
         choice = StepChoice(remaining / simulated, "until", choice.proposed,
                             choice.longest_previous)
