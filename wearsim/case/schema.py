@@ -308,7 +308,7 @@ class RunSpec:
     step_max: float = _f(1e7, "longest step (step_length = robust)", "m", gt=0.0)
     step_growth: float = _f(2.0, "largest ratio of a step's distance to the previous one's, "
                             "and of the previous one's to a step shortened by the depth "
-                            "(step_length = robust)", ge=1.0)
+                            "(step_length = robust; 1 after a retaken step)", ge=1.0)
     step_first: float = _f(2e3, "longest first step (step_length = robust): new profiles run "
                            "in, their wear rate falls several-fold in the first 100 km, and "
                            "the steps then lengthen by at most step_growth", "m", gt=0.0)
