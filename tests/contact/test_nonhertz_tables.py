@@ -29,6 +29,7 @@ from wearsim.contact.kp_tables import (
     kp_normal_force_nb,
     kp_patches_nb,
     kp_table,
+    tabulated_nodes,
 )
 from wearsim.contact.nonhertz import EPSILON, MAX_PATCHES, WheelOverRail
 from wearsim.contact.patch_search import wheel_patches
@@ -206,6 +207,54 @@ def test_unlike_wheels_are_tabulated_each_on_its_own():
     assert kp.wheel_force[1, k, 3] == pytest.approx(direct, rel=1e-9)
     mirror = kp.wheel_force[0, kp.dy.size - 1 - k, 3]
     assert abs(mirror - direct) > 1e-3 * direct
+
+
+def test_tabulated_nodes_cover_a_range_with_a_node_on_either_side():
+    dy = displacement_grid(dy_max=0.015)  # 601 nodes, 0.05 mm apart
+    first, stop = tabulated_nodes(dy, (-7.83e-3, 2.42e-3))
+    assert dy[first] <= -7.83e-3 < dy[first + 1] and dy[stop - 2] < 2.42e-3 <= dy[stop - 1]
+    assert tabulated_nodes(dy, (dy[10], dy[20])) == (10, 21)  # on the nodes themselves
+    assert tabulated_nodes(dy, None) is None and tabulated_nodes(dy, (-1.0, 1.0)) is None
+
+
+def _assert_same_at(part, whole, nodes):
+    first, stop = nodes
+    for name in ("normal_force", "vertical_force", "lateral_force", "patch", "wheel_force"):
+        a, b = getattr(part, name), getattr(whole, name)
+        inside = (slice(None),) * (1 if name == "wheel_force" else 2) + (slice(first, stop),)
+        assert np.array_equal(a[inside], b[inside], equal_nan=True), name
+
+
+def test_a_table_of_some_nodes_holds_the_whole_tables_numbers(tables):
+    """Each node is found on its own: tabulated over a range of displacements, the table
+    holds at its nodes the whole table's numbers bit for bit, and nothing elsewhere. Like
+    wheels: the nodes of the mirrored range too (the left wheel's serve the right at -Δy)."""
+    wheel, rail, setup, geo, kp = tables
+    part = kp_table(geo, (wheel, wheel), (rail, rail), youngs_modulus=E, poisson_ratio=NU,
+                    epsilon=kp.epsilon, dy_range=(-4e-3, 1e-3))
+    K = kp.dy.size
+    first, stop = part.nodes
+    assert kp.dy[first] <= -4e-3 and first == K - stop and kp.nodes is None
+    _assert_same_at(part, kp, part.nodes)
+    assert not part.normal_force[:, :, :first].any() and not part.normal_force[:, :, stop:].any()
+    assert np.isnan(part.patch[:, :, stop:]).all()
+    assert part.positions == 2 * (stop - first) * kp.approach.size < kp.positions
+
+
+def test_unlike_wheels_tabulate_the_range_only():
+    """Unlike wheels (not mirrored): each side over the range alone, at the whole table's
+    numbers (the elastic strips, a worn right wheel)."""
+    wheel, rail = s1002(), uic60()
+    setup = WheelsetOnTrack(rail_inclination=1 / 40)
+    worn = worn_root_wheel(wheel, rail, setup)
+    geo = contact_table((wheel, worn), (rail, rail), setup, displacement_grid(dy_max=0.0065))
+    args = dict(youngs_modulus=E, poisson_ratio=NU, epsilon=ELASTIC_STRIPS)
+    whole = kp_table(geo, (wheel, worn), (rail, rail), **args)
+    part = kp_table(geo, (wheel, worn), (rail, rail), dy_range=(3e-3, 5e-3), **args)
+    first, stop = part.nodes
+    assert (first, stop) == tabulated_nodes(whole.dy, (3e-3, 5e-3)) and first > whole.dy.size // 2
+    _assert_same_at(part, whole, part.nodes)
+    assert not part.normal_force[:, :, :first].any()
 
 
 def _ridged_wheel():

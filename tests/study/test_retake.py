@@ -48,6 +48,7 @@ class _Step:
     conicity: tuple = ()
     dropped: int = 0
     retakes: int = 0
+    displaced: None = None
 
     @property
     def longest_previous(self) -> float:
@@ -62,7 +63,7 @@ class _Step:
 def _stand_in(calls: list):
     def wear_step(case, index, profiles, tables=None, progress=None, pool=None, rails=None,
                   previous=None, remaining=None, cap=None, sections=None, choice=None,
-                  after_retake=False):
+                  after_retake=False, displaced=None):
         calls.append((index, sections is not None))
         start = profiles["outer"]
         proposed = _allowed(start)

@@ -135,10 +135,12 @@ def geometry_table(case: Case, wheels: tuple[Profile, Profile] | None = None,
                          rail_references=None if rails is None else (rail, rail))
 
 
-def kp_tables(case: Case, tables: Sequence[ContactTable], wheels: Sequence[Profile]
-              ) -> tuple[KPTable, ...]:
+def kp_tables(case: Case, tables: Sequence[ContactTable], wheels: Sequence[Profile],
+              dy_range: tuple[float, float] | None = None) -> tuple[KPTable, ...]:
     """The Kik-Piotrowski patches (``contact.normal: kp``) of contact tables of the case's
-    rail, ``wheels`` the wheel profile of each table; a table given twice is tabulated once."""
+    rail, ``wheels`` the wheel profile of each table; a table given twice is tabulated once.
+    ``dy_range`` (lo, hi) [m]: only the nodes that cover these displacements
+    (:func:`wearsim.contact.kp_tables.kp_table`); by default every node."""
     rail = load_profile(case, "rail")
     c = case.contact
     made: dict[int, KPTable] = {}
@@ -147,7 +149,7 @@ def kp_tables(case: Case, tables: Sequence[ContactTable], wheels: Sequence[Profi
             made[id(table)] = kp_table(table, (wheel, wheel), (rail, rail),
                                        youngs_modulus=c.youngs_modulus,
                                        poisson_ratio=c.poisson_ratio,
-                                       epsilon=PATCH_METHODS[c.normal])
+                                       epsilon=PATCH_METHODS[c.normal], dy_range=dy_range)
     return tuple(made[id(t)] for t in tables)
 
 

@@ -76,7 +76,7 @@ from wearsim.conventions import SIDE_SIGN
 from wearsim.profiles.profile import Profile
 
 __all__ = ["KPSide", "KPTable", "KP_PATCH_FIELDS", "KP_STRIP_FIELDS", "kp_approach_nb",
-           "kp_normal_force_nb", "kp_patches_nb", "kp_table"]
+           "kp_normal_force_nb", "kp_patches_nb", "kp_table", "tabulated_nodes"]
 
 # the rows of a rebuilt patch (kp_patches_nb)
 KP_STRIP_FIELDS = ("y_wheel", "s", "width", "half_length", "pressure")
@@ -131,7 +131,10 @@ class KPTable:
     ``running_circle_half_distance`` [m] to rebuild any patch (:func:`kp_patches_nb`);
     ``build_time`` the wall time of :func:`kp_table` [s]; ``unsettled`` the positions (of
     the ``2 K L``, both wheels) whose elastic-strip problem did not settle, kept with their
-    last iterate (0 for Kik-Piotrowski's patches, which take no iteration).
+    last iterate (0 for Kik-Piotrowski's patches, which take no iteration); ``nodes`` the
+    tabulated nodes ``first .. stop - 1`` (both wheels; None: all of them): outside them
+    the slots carry nothing and ``patch`` is NaN, and the dynamics stops with
+    :data:`wearsim.dynamics.state.S_UNTABULATED` (:func:`tabulated_nodes`).
     """
 
     dy: np.ndarray
@@ -151,11 +154,26 @@ class KPTable:
     running_circle_half_distance: float
     build_time: float
     unsettled: int = 0
+    nodes: tuple[int, int] | None = None
 
     @property
     def positions(self) -> int:
-        """The table's positions: both wheels, every node and approach."""
-        return 2 * self.dy.size * self.approach.size
+        """The table's positions: both wheels, every tabulated node and approach."""
+        first, stop = (0, self.dy.size) if self.nodes is None else self.nodes
+        return 2 * (stop - first) * self.approach.size
+
+
+def tabulated_nodes(dy: np.ndarray, dy_range: tuple[float, float] | None
+                    ) -> tuple[int, int] | None:
+    """The nodes ``(first, stop)`` of the grid ``dy`` [m] that cover ``dy_range`` (lo, hi)
+    [m] with the node on either side of it (a displacement is interpolated between the two
+    nodes around it), within the grid; None (every node) for no range."""
+    if dy_range is None:
+        return None
+    lo, hi = dy_range
+    first = max(int(np.searchsorted(dy, lo, side="right")) - 1, 0)
+    stop = min(int(np.searchsorted(dy, hi, side="left")) + 1, dy.size)
+    return (first, max(stop, first + 2)) if stop - first < dy.size else None
 
 
 @nb.njit(cache=True)
@@ -284,10 +302,41 @@ def _mirrored(left: KPSide, right: KPSide, dy: np.ndarray, roll: np.ndarray,
                         for a, b in arrays)
 
 
+def _kp_side(table: ContactTable, wheel: Profile, rail: Profile, side: int,
+             scan_step: float) -> KPSide:
+    """One wheel of ``table``'s wheelset over its rail, as the compiled search takes it."""
+    over = WheelOverRail(wheel, rail, table.setup, side, scan_step=scan_step)
+    return KPSide(
+        y0=float(over.y_scan[0]), step=float(over.scan_step), Z=over.Z_scan,
+        slope=over.slope_scan, norm=np.ascontiguousarray(over.norm_scan),
+        sigma=float(SIDE_SIGN[side]), u0=float(over.u0), h=float(over.h), zr=over.zr,
+        rail_frame=over.rail_frame,
+        y_slot=np.ascontiguousarray(np.where(table.active[side], table.y_wheel[side], np.nan)),
+        sep_slot=np.ascontiguousarray(np.nan_to_num(table.separation[side], nan=1.0)))
+
+
+def _tabulate_side(ks: KPSide, nodes: tuple[int, int], pose: tuple[np.ndarray, ...], b0: float,
+                   approach: np.ndarray, epsilon: float, e_star: float, m: int, n: int,
+                   out: tuple[np.ndarray, ...], unsettled: np.ndarray) -> None:
+    """Fill one side's ``out`` (fn, fz, fy, patch) at the nodes ``first .. stop - 1``;
+    ``pose`` the table's (dy, roll, z_axle). Each node is found on its own, so the values
+    are those of the whole table to the last bit."""
+    first, stop = nodes
+    cut = [np.ascontiguousarray(q[first:stop]) for q in pose]
+    a = ks.args()
+    slots = [np.ascontiguousarray(q[:, first:stop]) for q in a[10:12]]
+    part = [np.zeros(q[:, first:stop].shape) for q in out]
+    _side_table_nb(*a[:5], b0, a[5], *cut, *a[6:10], *slots, approach, epsilon, e_star,
+                   m, n, MIN_COS, *part, unsettled)
+    for q, p in zip(out, part, strict=True):
+        q[:, first:stop] = p
+
+
 def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
              rails: tuple[Profile, Profile], *, youngs_modulus: float, poisson_ratio: float,
              approach: np.ndarray | None = None, m: int = 20, n: int = 20,
-             epsilon: float = EPSILON, scan_step: float = 5e-5) -> KPTable:
+             epsilon: float = EPSILON, scan_step: float = 5e-5,
+             dy_range: tuple[float, float] | None = None) -> KPTable:
     """Tabulate the non-Hertzian patches of ``table``'s wheelset (module docstring):
     Kik-Piotrowski's with penetration reduction factor ``epsilon``, or the elastic strips
     with ``epsilon = ELASTIC_STRIPS`` (:mod:`wearsim.contact.patch_search`).
@@ -296,6 +345,9 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
     to 500 µm: 100 kN on a new S1002/UIC60 tread takes 70-180 µm, a flange more); ``m`` strips per
     patch, ``n`` cells per strip for the normal problem; the wheel searched at
     ``scan_step`` [m]. Young's modulus [Pa] and Poisson's ratio of both bodies.
+    ``dy_range`` (lo, hi) [m]: tabulate only the nodes that cover these displacements
+    (:func:`tabulated_nodes`; where the right wheel's table is the left one's mirrored,
+    those of the mirrored range too), the rest untabulated (:attr:`KPTable.nodes`).
     """
     t0 = time.perf_counter()
     if approach is None:
@@ -303,39 +355,26 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
     approach = np.ascontiguousarray(approach, float)
     if approach.ndim != 1 or approach[0] <= 0.0 or np.any(np.diff(approach) <= 0.0):
         raise ValueError("approach must be an increasing 1-D grid of positive approaches")
-    setup = table.setup
     e_star = youngs_modulus / (2.0 * (1.0 - poisson_ratio**2))
     P, K, L = table.max_points, table.dy.size, approach.size
-    fn = np.zeros((2, P, K, L))
-    fz = np.zeros((2, P, K, L))
-    fy = np.zeros((2, P, K, L))
+    fn, fz, fy = (np.zeros((2, P, K, L)) for _ in range(3))
     patch = np.zeros((2, P, K, L, len(KP_PATCH_FIELDS)))
-    b0 = setup.running_circle_half_distance
-    roll = np.ascontiguousarray(table.roll, float)
-    z_axle = np.ascontiguousarray(table.z_axle, float)
-    dy = np.ascontiguousarray(table.dy, float)
-    sides = []
+    b0 = table.setup.running_circle_half_distance
+    pose = tuple(np.ascontiguousarray(q, float) for q in (table.dy, table.roll, table.z_axle))
+    dy, roll, z_axle = pose
+    sides = [_kp_side(table, wheels[s], rails[s], s, scan_step) for s in (0, 1)]
+    mirrored = _mirrored(sides[0], sides[1], dy, roll, z_axle)
+    nodes = tabulated_nodes(dy, dy_range)
+    if nodes is not None and mirrored:  # the left wheel's nodes serve the right at -Δy
+        nodes = (min(nodes[0], K - nodes[1]), max(nodes[1], K - nodes[0]))
     unsettled = np.zeros((2, 1), np.int64)
-    for side in (0, 1):
-        over = WheelOverRail(wheels[side], rails[side], setup, side, scan_step=scan_step)
-        ks = KPSide(
-            y0=float(over.y_scan[0]), step=float(over.scan_step), Z=over.Z_scan,
-            slope=over.slope_scan, norm=np.ascontiguousarray(over.norm_scan),
-            sigma=float(SIDE_SIGN[side]), u0=float(over.u0), h=float(over.h), zr=over.zr,
-            rail_frame=over.rail_frame,
-            y_slot=np.ascontiguousarray(np.where(table.active[side], table.y_wheel[side],
-                                                 np.nan)),
-            sep_slot=np.ascontiguousarray(np.nan_to_num(table.separation[side], nan=1.0)))
-        sides.append(ks)
-        if side == 1 and _mirrored(sides[0], ks, dy, roll, z_axle):
-            for out in (fn, fz, fy, patch):  # the left wheel's table, node order reversed
-                out[1] = out[0][:, ::-1]
-            unsettled[1] = unsettled[0]
-            continue
-        a = ks.args()
-        _side_table_nb(*a[:5], b0, a[5], dy, roll, z_axle, *a[6:], approach, epsilon, e_star,
-                       m, n, MIN_COS, fn[side], fz[side], fy[side], patch[side],
-                       unsettled[side])
+    for side in (0, 1) if not mirrored else (0,):
+        _tabulate_side(sides[side], nodes or (0, K), pose, b0, approach, epsilon, e_star, m, n,
+                       (fn[side], fz[side], fy[side], patch[side]), unsettled[side])
+    if mirrored:
+        for out in (fn, fz, fy, patch):  # the left wheel's table, node order reversed
+            out[1] = out[0][:, ::-1]
+        unsettled[1] = unsettled[0]
     loaded = fn > 0.0
     weighted = patch[..., :G_AREA]
     weighted[loaded] /= fn[loaded][:, None]
@@ -348,7 +387,8 @@ def kp_table(table: ContactTable, wheels: tuple[Profile, Profile],
                    wheel_force=np.ascontiguousarray(fn.sum(axis=1)), roll=roll,
                    z_axle=z_axle, sides=(sides[0], sides[1]), epsilon=epsilon, e_star=e_star,
                    m=m, n=n, running_circle_half_distance=b0,
-                   build_time=time.perf_counter() - t0, unsettled=int(unsettled.sum()))
+                   build_time=time.perf_counter() - t0, unsettled=int(unsettled.sum()),
+                   nodes=nodes)
 
 
 @nb.njit(cache=True)

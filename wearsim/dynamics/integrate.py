@@ -19,7 +19,14 @@ import numpy as np
 
 from wearsim.dynamics.equations import rhs
 from wearsim.dynamics.parameters import Contacts, Memory
-from wearsim.dynamics.state import NO_REFCOUNT, S_CLIMB, S_CONTACT, S_DIVERGE, S_OK
+from wearsim.dynamics.state import (
+    NO_REFCOUNT,
+    S_CLIMB,
+    S_CONTACT,
+    S_DIVERGE,
+    S_OK,
+    S_UNTABULATED,
+)
 
 
 class History(NamedTuple):
@@ -240,6 +247,8 @@ def adaptive_steps(x, j0, j1, final, h_out, inp, mem, timers, hist, info, npass,
                 for q in range(nx):
                     xp[q] = x[q] + hh * k1[q]
                 st = rhs(t + hh, xp, k2, inp, mem, out2, npass)
+                if st == S_UNTABULATED:  # not a rejection: a shorter try would change the run
+                    return st, t + hh, j
                 err = _scaled_error(hh, k1, k2, atol) if st == S_OK else 1e9
                 if err <= 1.0 or hh <= 1e-7:
                     break

@@ -144,6 +144,7 @@ from wearsim.dynamics.state import (
     S_DIVERGE,
     S_OK,
     S_TABLE,
+    S_UNTABULATED,
     TRACK_BASE,
 )
 from wearsim.dynamics.tables import (
@@ -179,7 +180,8 @@ from wearsim.errors import InputError, PhysicsError
 __all__ = [
     "BODY_BASE", "HISTORY_FIELDS", "NX", "O_A", "O_B", "O_CX", "O_CY", "O_FX", "O_FY",
     "O_GAM", "O_MZ", "O_N", "O_NF", "O_R", "O_SP", "O_YR", "O_YW", "TRACK_BASE",
-    "Irregularities", "Model", "PackedTable", "SimulationResult", "build_model", "cone_table",
+    "Irregularities", "Model", "PackedTable", "SimulationResult", "UntabulatedNode",
+    "build_model", "cone_table",
     "evaluate", "initial_state", "pack_table", "pack_tables", "simulate", "steady_state",
     "vehicle_parameters",
 ]
@@ -421,7 +423,22 @@ def new_contacts(P: int, info: np.ndarray | None = None) -> Contacts:
                     info=np.zeros(2, dtype=np.int64) if info is None else info)
 
 
+class UntabulatedNode(Exception):
+    """A wheelset reached a displacement node that its non-Hertzian table left out
+    (:attr:`wearsim.contact.kp_tables.KPTable.nodes`): not a physics failure; the caller
+    tabulates every node and simulates again."""
+
+    def __init__(self, time: float, wheelset: int):
+        super().__init__(time, wheelset)  # the arguments, so that it pickles (section pool)
+        self.time, self.wheelset = time, wheelset
+
+    def __str__(self) -> str:
+        return f"wheelset {self.wheelset + 1} at an untabulated node, t = {self.time:.4f} s"
+
+
 def _raise(status: int, info: np.ndarray, time: float, model: Model) -> None:
+    if status == S_UNTABULATED:
+        raise UntabulatedNode(time, int(info[0]))
     position = model.speed * time
     wheel = WHEEL_IDS[2 * int(info[0]) + int(info[1])] if info[0] >= 0 else None
     messages = {

@@ -40,6 +40,9 @@ NO_REFCOUNT = {"cache": True, "_nrt": False}
 
 # -- status codes of the compiled kernels -------------------------------------------------
 S_OK, S_TABLE, S_CONTACT, S_CLIMB, S_DIVERGE = 0, 1, 2, 3, 4
+# a wheelset reached a node its non-Hertzian table left untabulated (KPTable.nodes): not a
+# physics failure; the caller tabulates every node and simulates again
+S_UNTABULATED = 5
 
 
 @nb.njit(cache=True)

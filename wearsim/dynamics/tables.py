@@ -63,7 +63,8 @@ class PackedKP(NamedTuple):
     ``approach`` (L,) the wheel's vertical approaches from its rigid pose [m];
     ``wheel_g`` (4, 2, K, L) N^(2/3) of each wheel's patches together [N^(2/3)] (the
     normal equilibrium's law); ``wheel_start`` (4, 2, K) the approach from which the wheel
-    carries load at the node [m] (inf: never); ``g`` (4, 2, P, K, L) N^(2/3) of each
+    carries load at the node [m] (inf: never; NaN: the node is not tabulated,
+    :attr:`wearsim.contact.kp_tables.KPTable.nodes`); ``g`` (4, 2, P, K, L) N^(2/3) of each
     slot (its share of the wheel's load); ``fields`` (4, 2, P, K, L, KP_NF) the slot's
     patch: cos and sin of its resultant normal direction, rolling radius [m], lateral
     position from the wheelset centre [m], equivalent semi-axes a (along rolling) and
@@ -110,9 +111,14 @@ def pack_kp(tables: KPTable | Sequence[KPTable], poisson_ratio: float, slots: in
             made[id(t)] = _kp_fields(t, poisson_ratio)
         fields[i, :, :P] = made[id(t)]
     wheel = np.stack([t.wheel_force for t in tables])
+    start = _load_start(wheel, approach)
+    for i, t in enumerate(tables):  # untabulated nodes: the kernel stops there (S_UNTABULATED)
+        if t.nodes is not None:
+            start[i, :, :t.nodes[0]] = np.nan
+            start[i, :, t.nodes[1]:] = np.nan
     return PackedKP(approach=np.ascontiguousarray(approach, float),
                     wheel_g=np.ascontiguousarray(wheel ** (2.0 / 3.0)),
-                    wheel_start=_load_start(wheel, approach), g=g, fields=fields)
+                    wheel_start=start, g=g, fields=fields)
 
 
 def _load_start(force: np.ndarray, approach: np.ndarray) -> np.ndarray:

@@ -31,7 +31,15 @@ from wearsim.contact.fastsim import fastrip_totals_nb, fastsim_totals_nb
 from wearsim.dynamics.frames import irregularity_at
 from wearsim.dynamics.kp_contact import slot_fields, slot_shares, wheel_load
 from wearsim.dynamics.parameters import METHOD_FASTRIP, METHOD_FASTSIM_PARABOLIC, METHOD_TABLE
-from wearsim.dynamics.state import NO_REFCOUNT, S_CONTACT, S_OK, S_TABLE, track_base, wheelset_base
+from wearsim.dynamics.state import (
+    NO_REFCOUNT,
+    S_CONTACT,
+    S_OK,
+    S_TABLE,
+    S_UNTABULATED,
+    track_base,
+    wheelset_base,
+)
 from wearsim.dynamics.tables import (
     KP_A,
     KP_B,
@@ -575,6 +583,12 @@ def wheelset_contact_forces(i, pz, mreq, mo, sl, creep, tf, kp, kin, flange_angl
     fy_tot = 0.0
     mz_tot = 0.0
     torque = 0.0
+    k = kin.node[i]
+    if kp.approach.size > 0 and (math.isnan(kp.wheel_start[i, 0, k])
+                                 or math.isnan(kp.wheel_start[i, 0, k + 1])):
+        out.info[0] = i  # a node the table left out (KPTable.nodes): not a failure
+        out.info[1] = 0
+        return S_UNTABULATED, 0.0, 0.0, 0.0
     for _ in range(npass):
         kpm = kp.approach.size > 0
         if kpm:

@@ -364,6 +364,8 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
     # positions of the step's non-Hertzian tables, and those that did not settle
     g.attrs["contact_positions"] = getattr(step, "contact_positions", 0)
     g.attrs["contact_unsettled"] = getattr(step, "contact_unsettled", 0)
+    # 1: a wheelset went past the nodes tabulated, the step simulated again on all of them
+    g.attrs["contact_retabulated"] = getattr(step, "contact_retabulated", 0)
     # the wear's patches rebuilt at the simulated states, and those that did not settle
     g.attrs["wear_patches"] = getattr(step, "wear_patches", 0)
     g.attrs["wear_unsettled"] = getattr(step, "wear_unsettled", 0)

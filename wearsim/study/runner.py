@@ -42,7 +42,7 @@ from wearsim.conventions import (
     group_of_wheelset,
     wheelset_of,
 )
-from wearsim.dynamics.model import PackedContact, SimulationResult, simulate
+from wearsim.dynamics.model import PackedContact, SimulationResult, UntabulatedNode, simulate
 from wearsim.errors import InputError, PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
@@ -89,6 +89,10 @@ class StepResult:
     # elastic-strip problem did not settle (KPTable.unsettled)
     contact_positions: int = 0
     contact_unsettled: int = 0
+    contact_retabulated: int = 0  # 1: simulated again on tables of every node (step_contact)
+    # each wheel group's smallest and largest wheelset displacement in the sections, m
+    # (displaced_by): the nodes the next step's non-Hertzian tables cover
+    displaced: dict[str, tuple[float, float]] | None = None
     # the wear's patches rebuilt at the simulated states (one per loaded wheel and sample),
     # and those whose elastic-strip problem did not settle (WearResult.details)
     wear_patches: int = 0
@@ -203,26 +207,50 @@ def simulate_and_wear(case: Case, tables: dict[str, ContactTable], section: int,
     return sim, wear_of(case, sim, wheel_profiles(profiles), section=section, kp=contact.kp)
 
 
+TABLE_MARGIN = 1.5e-3  # m: a step's non-Hertzian tables cover the wheelsets' displacements
+#                        of the step before by this much more on either side (displaced_by)
+
+
+def displaced_by(sections: tuple[SectionRun, ...]) -> dict[str, tuple[float, float]]:
+    """The smallest and largest lateral displacement (m) of each wheel group's wheelsets
+    relative to their rails over the sections' simulations (at their output steps)."""
+    out = {}
+    for g in GROUPS:
+        columns = [i - 1 for i in (1, 2, 3, 4) if group_of_wheelset(i) == g]
+        dy = np.concatenate([r.simulation.wheelset_dy[:, columns].ravel() for r in sections])
+        out[g] = (float(dy.min()), float(dy.max()))
+    return out
+
+
 def step_contact(case: Case, tables: dict[int, dict[str, ContactTable]],
-                 profiles: dict[str, Profile], pool: Executor | None = None
+                 profiles: dict[str, Profile], pool: Executor | None = None,
+                 displaced: dict[str, tuple[float, float]] | None = None
                  ) -> dict[int, SectionContact]:
     """The :class:`SectionContact` of every section of a wear step, made once per distinct
     contact table: sections that share their tables (:func:`section_tables`) share it. With
     a ``pool`` the distinct tables are packed (and their Kik-Piotrowski tables made) in its
-    processes at the same time (the same numbers)."""
+    processes at the same time (the same numbers). ``displaced`` (:func:`displaced_by`, of
+    the step before): the non-Hertzian tables cover only those displacements of their wheel
+    groups, ``TABLE_MARGIN`` wider (a wheelset that goes further stops the simulation,
+    :class:`~wearsim.dynamics.model.UntabulatedNode`); by default every node."""
     from wearsim.case.translate import kp_tables, packed_contact, packed_table
 
     distinct: dict[int, tuple[ContactTable, Profile]] = {}
+    groups: dict[int, set[str]] = {}
     for own in tables.values():
         for g in GROUPS:
             distinct.setdefault(id(own[g]), (own[g], profiles[g]))
+            groups.setdefault(id(own[g]), set()).add(g)
     packs = None
     if pool is not None and len(distinct) > 1:  # else packed below, as the sections need them
         packs = _each(pool, packed_table, {k: (case, t) for k, (t, _) in distinct.items()})
     made: dict[int, KPTable] = {}
     if case.contact.normal != "hertz":
+        span = {k: None if displaced is None else
+                (min(displaced[g][0] for g in groups[k]) - TABLE_MARGIN,
+                 max(displaced[g][1] for g in groups[k]) + TABLE_MARGIN) for k in distinct}
         made = {k: v[0] for k, v in _each(pool, kp_tables, {
-            k: (case, (t,), (w,)) for k, (t, w) in distinct.items()}).items()}
+            k: (case, (t,), (w,), span[k]) for k, (t, w) in distinct.items()}).items()}
     out: dict[int, SectionContact] = {}
     shared: dict[int, SectionContact] = {}
     for k, own in tables.items():
@@ -321,7 +349,8 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
               pool: Executor | None = None, rails: dict | None = None,
               previous: float | None = None, remaining: float | None = None,
               cap: float | None = None, choice: StepChoice | None = None,
-              after_retake: bool = False) -> StepResult:
+              after_retake: bool = False,
+              displaced: dict[str, tuple[float, float]] | None = None) -> StepResult:
     """One wear step from the ``profiles`` of the outer and inner wheel groups.
 
     ``sections`` may hold the step's simulations already done (``wearsim compare``
@@ -335,29 +364,20 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     to ``run.until.distance`` (m), for the step length (:mod:`wearsim.study.stepping`);
     ``cap`` (m) shortens a retaken step (given with its ``sections``) and ``after_retake``
     holds the step after one; ``choice`` is the distance of a step rebuilt for a resumed
-    run (its stored scale and what set it).
+    run (its stored scale and what set it). ``displaced`` (:func:`displaced_by` of the step
+    before) limits the non-Hertzian tables to those displacements (:func:`step_contact`);
+    a wheelset that goes past them has the step simulated again on tables of every node
+    (``contact_retabulated``), so the numbers are those of the whole tables.
     """
-    unsettled = (0, 0)
+    unsettled = (0, 0, 0)
     if sections is None:
         if tables is None:
             tables = section_tables(case, profiles, pool, rails)
-        weights = section_weights(case)
-        contact = step_contact(case, tables, profiles, pool)
-        unsettled = _unsettled(contact)
-        if pool is not None and len(weights) > 1:
-            # each section in its own process, the longest first so that the processes end
-            # together; collected in section order, summed as below (the same numbers)
-            jobs = {k: pool.submit(simulate_and_wear, case, tables[k], k, profiles, None,
-                                   contact[k])
-                    for k in longest_first(case)}
-            done = [jobs[k].result() for k in range(len(weights))]
-        else:
-            done = [simulate_and_wear(case, tables[k], k, profiles, None if progress is None
-                                      else (lambda t, d, k=k: progress(k, t, d)), contact[k])
-                    for k in range(len(weights))]
-        sections = tuple(SectionRun(k, sim, wear, weight)
-                         for k, ((sim, wear), weight) in enumerate(zip(done, weights,
-                                                                       strict=True)))
+        try:
+            sections, unsettled = _sections(case, tables, profiles, pool, progress, displaced)
+        except UntabulatedNode:  # a wheelset went past the nodes tabulated: all of them
+            sections, unsettled = _sections(case, tables, profiles, pool, progress, None)
+            unsettled = (*unsettled[:2], 1)
     y = sections[0].wear.y
     keys = (*WHEEL_IDS, *GROUPS)
     depth = {w: sum(r.weight * _depth(r.wear, w) for r in sections) for w in keys}
@@ -397,8 +417,39 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                       rails=rail_steps, limited_by=choice.limited_by,
                       proposed=choice.proposed, longest_previous=choice.longest_previous,
                       contact_positions=unsettled[0], contact_unsettled=unsettled[1],
+                      contact_retabulated=unsettled[2], displaced=displaced_by(sections),
                       wear_patches=_wear_count(sections, "patch_rebuilds"),
                       wear_unsettled=_wear_count(sections, "patch_unsettled"))
+
+
+def _sections(case: Case, tables: dict[int, dict[str, ContactTable]],
+              profiles: dict[str, Profile], pool: Executor | None,
+              progress: Callable[[int, float, float], None] | None,
+              displaced: dict[str, tuple[float, float]] | None
+              ) -> tuple[tuple[SectionRun, ...], tuple[int, int, int]]:
+    """The step's sections simulated and worn (:func:`wear_step`), and its non-Hertzian
+    tables' positions and unsettled positions (:func:`_unsettled`), 0 tables made again."""
+    weights = section_weights(case)
+    contact = step_contact(case, tables, profiles, pool, displaced)
+    if pool is not None and len(weights) > 1:
+        # each section in its own process, the longest first so that the processes end
+        # together; collected in section order, summed as below (the same numbers)
+        jobs = {k: pool.submit(simulate_and_wear, case, tables[k], k, profiles, None,
+                               contact[k])
+                for k in longest_first(case)}
+        try:
+            done = [jobs[k].result() for k in range(len(weights))]
+        except UntabulatedNode:  # the step is simulated again: the rest need not start
+            for job in jobs.values():
+                job.cancel()
+            raise
+    else:
+        done = [simulate_and_wear(case, tables[k], k, profiles, None if progress is None
+                                  else (lambda t, d, k=k: progress(k, t, d)), contact[k])
+                for k in range(len(weights))]
+    sections = tuple(SectionRun(k, sim, wear, weight)
+                     for k, ((sim, wear), weight) in enumerate(zip(done, weights, strict=True)))
+    return sections, (*_unsettled(contact), 0)
 
 
 def _wear_count(sections: tuple[SectionRun, ...], key: str) -> int:
@@ -604,7 +655,7 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
     from wearsim.study.limits import case_limits, first_crossing, measures_of
 
     limits, lookback = case_limits(case), _lookback(case)
-    distance, rails, kept = done_distance, None, previous
+    distance, rails, kept, displaced = done_distance, None, previous, None
     with section_pool(case) as pool:  # kept for the run: its processes load the kernels once
         window = _rebuilt(case, resumed, distance, previous, pool)
         if window:
@@ -626,7 +677,7 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
                 after_retake = bool(window) and window[-1].step.limited_by == "retaken"
                 step = wear_step(case, index, profiles, tables=tables, progress=progress,
                                  pool=pool, rails=rails, previous=previous, remaining=remaining,
-                                 after_retake=after_retake)
+                                 after_retake=after_retake, displaced=displaced)
                 now = _Taken(step, time.perf_counter() - t0, rails, previous, remaining,
                              distance, before)
                 again = (_retaken(case, window, step, now.seconds, kept, pool)
@@ -640,6 +691,7 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
                 kept = window.pop(0).step.distance
             step, index = now.step, now.step.index + 1
             profiles, tables = step.profiles_after, step.tables_after
+            displaced = step.displaced
             if step.rails is not None:  # wear.rail: the next step runs on the worn rails
                 rails = {r.section: r.after for r in step.rails}
             distance, previous = now.distance + step.distance, step.distance
