@@ -6,10 +6,11 @@ directions, no time histories) in this process on one core, to 200 000 km or to 
 first EN 15313 reprofiling limit, and prints: the wall time, the peak resident memory
 (``resource.getrusage``), the size of the result file, the number of steps, the
 running distance reached, why the run stopped and the interpolated mileage to
-reprofiling, the step distances, and the smoothness figures (largest step-to-step
+reprofiling, the step distances, the smoothness figures (largest step-to-step
 rise of Sd and qR, largest ratio of consecutive step distances where neither a limit
 nor the maximum step applies, and the pairs of steps more than 2x apart by what set the
-later one). Aim: under 10 minutes for 200 000 km.
+later one), and the steps that a wheelset took past the nodes of their non-Hertzian tables
+(simulated again on whole tables). Aim: under 10 minutes for 200 000 km.
 
 ``--case cases/network_usfd.yaml`` runs the same network with the USFD wear function.
 ``--figures FILE`` prints the figures that do not need the run (all but the time and the
@@ -42,6 +43,7 @@ def smoothness(path: Path) -> dict[str, float]:
         dist = np.array([float(g.attrs["distance"]) for g in steps])
         why = [str(g.attrs.get("limited_by", "")) for g in steps]
         dropped = sum(int(g.attrs.get("dropped", 0)) for g in steps)
+        retabulated = sum(int(g.attrs.get("contact_retabulated", 0)) for g in steps)
         out: dict[str, float] = {}
         for m in ("Sd", "qR"):
             rise = 0.0
@@ -56,6 +58,7 @@ def smoothness(path: Path) -> dict[str, float]:
     out["ratio"] = max(ratios) if ratios else 1.0
     out["distances"] = dist
     out["retaken"], out["dropped"] = why.count("retaken"), dropped
+    out["retabulated"] = retabulated
     out["over_2"] = Counter(why[i + 1] for i in range(len(dist) - 1)
                             if max(dist[i + 1] / dist[i], dist[i] / dist[i + 1]) > 2.0 + 1e-9)
     return out
@@ -82,6 +85,8 @@ def print_figures(path: Path) -> None:
           f"{max(len(s['distances']) - 1, 0)} pairs (what set the later step: {causes or '-'})")
     print(f"retaken steps: {s['retaken']}, steps run and dropped to retake them: "
           f"{s['dropped']}")
+    print(f"steps simulated again on whole non-Hertzian tables (a wheelset past the nodes "
+          f"tabulated): {s['retabulated']}")
 
 
 def main() -> None:

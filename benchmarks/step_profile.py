@@ -11,6 +11,9 @@ tables, the model, the simulation, the wear pipeline, the profile update and the
 of the worn profiles) and its share of the step. Stages are named by the functions that
 carry them; a stage inside another is not counted twice in the total.
 
+The profiled step tabulates its non-Hertzian patches at the displacements the warm-up step
+reached, as a run's steps do after the first (docs/methods.md §19).
+
 ``--case`` takes another case (its sections in turn, one process), ``--wheel`` a wheel
 profile file for all wheels (a late step of a long run: the second command is a network
 step on the wheels of its 11 291 km), ``--blas-threads`` BLAS's threads in the step (a
@@ -74,12 +77,14 @@ def profile_step(case_path: Path, creep_forces: str, wheel: str | None = None,
     if wheel is not None:
         sets.append(f"profiles.wheel={Path(wheel).resolve()}")
     case = load_case(case_path, sets)
+    displaced = None
     with blas_threads(threads):
-        if warm_up:
-            wear_step(case, 1, initial_profiles(case))  # compile / load the kernels and tables
+        if warm_up:  # compile / load the kernels and tables
+            displaced = wear_step(case, 1, initial_profiles(case)).displaced
         profiler = cProfile.Profile()
         profiler.enable()
-        wear_step(case, 1, initial_profiles(case))
+        # as in a run: the non-Hertzian tables at the nodes the step before reached
+        wear_step(case, 1, initial_profiles(case), displaced=displaced)
         profiler.disable()
     stats = pstats.Stats(profiler)
     return stats.total_tt, stage_times(stats)
