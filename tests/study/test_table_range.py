@@ -87,3 +87,25 @@ def test_the_dynamics_stops_at_an_untabulated_node_and_not_as_a_physics_failure(
     again = pickle.loads(pickle.dumps(stop))
     assert (again.time, again.wheelset) == (stop.time, stop.wheelset)
     assert "untabulated node" in str(again)
+
+
+def test_sections_in_a_pool_on_tables_of_the_reached_nodes_give_the_serial_numbers():
+    """Two sections in two processes (what ``wearsim run`` does on two cores): on tables of
+    the nodes the first step reached, and with a range so narrow that a wheelset goes past
+    it in a pool process (the step simulated again on whole tables), the serial numbers of
+    whole tables bit for bit."""
+    from wearsim.study.runner import section_pool
+
+    case = load_case(CASES / "two_sections.yaml", ["contact.normal=kp", "run.workers=2"])
+    first = wear_step(case, 1, initial_profiles(case))
+    serial = wear_step(case, 2, first.profiles_after, tables=first.tables_after)
+    narrow = {g: (-1e-4, 1e-4) for g in GROUPS}
+    with section_pool(case) as pool:
+        assert pool is not None
+        reached = wear_step(case, 2, first.profiles_after, tables=first.tables_after,
+                            pool=pool, displaced=first.displaced)
+        again = wear_step(case, 2, first.profiles_after, tables=first.tables_after, pool=pool,
+                          displaced=narrow)
+    assert (reached.contact_retabulated, again.contact_retabulated) == (0, 1)
+    _assert_same_step(reached, serial)
+    _assert_same_step(again, serial)
