@@ -369,15 +369,17 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     a wheelset that goes past them has the step simulated again on tables of every node
     (``contact_retabulated``), so the numbers are those of the whole tables.
     """
-    unsettled = (0, 0, 0)
+    positions, unsettled, retabulated = 0, 0, 0
     if sections is None:
         if tables is None:
             tables = section_tables(case, profiles, pool, rails)
         try:
-            sections, unsettled = _sections(case, tables, profiles, pool, progress, displaced)
+            sections, (positions, unsettled) = _sections(case, tables, profiles, pool,
+                                                         progress, displaced)
         except UntabulatedNode:  # a wheelset went past the nodes tabulated: all of them
-            sections, unsettled = _sections(case, tables, profiles, pool, progress, None)
-            unsettled = (*unsettled[:2], 1)
+            sections, (positions, unsettled) = _sections(case, tables, profiles, pool,
+                                                         progress, None)
+            retabulated = 1
     y = sections[0].wear.y
     keys = (*WHEEL_IDS, *GROUPS)
     depth = {w: sum(r.weight * _depth(r.wear, w) for r in sections) for w in keys}
@@ -416,8 +418,8 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
                       conicity=conicity, tables_after=tables_after,
                       rails=rail_steps, limited_by=choice.limited_by,
                       proposed=choice.proposed, longest_previous=choice.longest_previous,
-                      contact_positions=unsettled[0], contact_unsettled=unsettled[1],
-                      contact_retabulated=unsettled[2], displaced=displaced_by(sections),
+                      contact_positions=positions, contact_unsettled=unsettled,
+                      contact_retabulated=retabulated, displaced=displaced_by(sections),
                       wear_patches=_wear_count(sections, "patch_rebuilds"),
                       wear_unsettled=_wear_count(sections, "patch_unsettled"))
 
@@ -426,9 +428,9 @@ def _sections(case: Case, tables: dict[int, dict[str, ContactTable]],
               profiles: dict[str, Profile], pool: Executor | None,
               progress: Callable[[int, float, float], None] | None,
               displaced: dict[str, tuple[float, float]] | None
-              ) -> tuple[tuple[SectionRun, ...], tuple[int, int, int]]:
-    """The step's sections simulated and worn (:func:`wear_step`), and its non-Hertzian
-    tables' positions and unsettled positions (:func:`_unsettled`), 0 tables made again."""
+              ) -> tuple[tuple[SectionRun, ...], tuple[int, int]]:
+    """The step's sections simulated and worn (:func:`wear_step`), and the positions of its
+    non-Hertzian tables and how many of them did not settle (:func:`_unsettled`)."""
     weights = section_weights(case)
     contact = step_contact(case, tables, profiles, pool, displaced)
     if pool is not None and len(weights) > 1:
@@ -449,7 +451,7 @@ def _sections(case: Case, tables: dict[int, dict[str, ContactTable]],
                 for k in range(len(weights))]
     sections = tuple(SectionRun(k, sim, wear, weight)
                      for k, ((sim, wear), weight) in enumerate(zip(done, weights, strict=True)))
-    return sections, (*_unsettled(contact), 0)
+    return sections, _unsettled(contact)
 
 
 def _wear_count(sections: tuple[SectionRun, ...], key: str) -> int:
