@@ -49,6 +49,7 @@ class _Step:
     dropped: int = 0
     retakes: int = 0
     displaced: None = None
+    approach: object = None
 
     @property
     def longest_previous(self) -> float:
@@ -60,13 +61,15 @@ class _Step:
         return self.distance
 
 
-def _stand_in(calls: list):
+def _stand_in(calls: list, allowed=_allowed, approaching: bool = True):
+    """wear_step's stand-in; ``approaching=False`` ignores the approach to a retake's jump
+    (the steps as they were before it)."""
     def wear_step(case, index, profiles, tables=None, progress=None, pool=None, rails=None,
                   previous=None, remaining=None, cap=None, sections=None, choice=None,
-                  after_retake=False, displaced=None):
+                  after_retake=False, displaced=None, approach=None):
         calls.append((index, sections is not None))
         start = profiles["outer"]
-        proposed = _allowed(start)
+        proposed = allowed(start)
         distance, why = proposed, "depth"
         if after_retake and distance > previous:
             distance, why = previous, "held"
@@ -74,6 +77,8 @@ def _stand_in(calls: list):
             distance, why = 2 * previous, "growth"
         elif previous is not None and distance < previous / 2:
             distance, why = min(previous / 2, 2 * proposed), "shrink"
+        if approaching and approach is not None and distance > approach:
+            distance, why = approach, "approach"
         if cap is not None and distance > cap:
             distance, why = cap, "retaken"
         if remaining is not None and distance > remaining:
@@ -108,7 +113,10 @@ def _run(case, first=1, start=0.0, previous=None, done=()):
 
     steps, passed = list(done), []
     resumed = tuple(StoredStep(s.index, s.profiles_before, s.scale, s.limited_by, s.dropped,
-                               s.retakes) for s in done[-6:])
+                               s.retakes, *((s.approach.until, s.approach.floor,
+                                             int(s.approach.engaged))
+                                            if s.approach else ()))
+                    for s in done[-6:])
     for step, _ in runner.iter_steps(case, {"outer": start, "inner": start}, first,
                                      done_distance=start, previous=previous, resumed=resumed):
         del steps[step.index - 1:]
@@ -160,5 +168,76 @@ def test_a_resumed_run_rebuilds_its_last_steps_and_goes_on_as_the_whole_run(stan
     resumed, again = _run(_case(6), first=len(done) + 1, start=before.profiles_after["outer"],
                           previous=before.distance, done=done)
     assert again[0][0] < len(done) + 1  # it retook a step of the interrupted run
+    assert [(s.index, s.distance, s.limited_by) for s in resumed] == [
+        (s.index, s.distance, s.limited_by) for s in whole]
+
+
+def _burst(position: float) -> float:
+    """A burst 300 km long: 5 km allowed from 10 000 to 10 300 km, 500 km elsewhere."""
+    return 5 * KM if 10_000 * KM <= position < 10_300 * KM else 500 * KM
+
+
+@pytest.fixture
+def burst_stand_ins(monkeypatch):
+    def use(approaching: bool) -> list:
+        calls: list = []
+        monkeypatch.setattr(runner, "wear_step", _stand_in(calls, _burst, approaching))
+        monkeypatch.setattr(runner, "section_tables", lambda *a, **k: {0: {}})
+        monkeypatch.setattr(limits, "measures_of", lambda profiles, *a, **k: profiles["outer"])
+        monkeypatch.setattr(limits, "first_crossing", lambda *a: None)
+        return calls
+    return use
+
+
+def _starts(steps):
+    x, out = 0.0, []
+    for s in steps:
+        out.append((x, s.distance, s.limited_by))
+        x += s.distance
+    return out
+
+
+def test_a_jump_overshot_again_is_approached_and_reached_short(burst_stand_ins):
+    # Worked by hand (docs/methods.md §10). 500 km steps end at 10 000 km, where the proposal
+    # is 5 km: the retake goes back six steps (7500 km, at 288 km) and records the jump at
+    # 10 000 km with floor 0.9 x 4 x 5 = 18 km, not engaged. The steps grow to 500 km again
+    # and end at 10 076 km, in the burst: the retake goes back to 8076 km (before 10 000 km,
+    # so the approach is engaged, up to 10 076 km). From 8652 km the steps are held to half
+    # the room left, 462, 231, 115.5, 57.75 km; the last ends at 10 018.25 km, in the burst
+    # (it began at 10 000 km, before the approach's end), and is retaken back to 8652 km at
+    # 288 km, with the approach up to 10 018.25 km: held 288 km, then half the room, down to
+    # the floor; the 18 km step ends in the burst beside its 5 km proposal (within 4x), the
+    # shrink holds 9 km, then 5 km steps.
+    burst_stand_ins(True)
+    steps, _ = _run(_case(6))
+    got = [(round(x / KM, 3), round(d / KM, 3), why) for x, d, why in _starts(steps)
+           if 8600 * KM < x < 10_021 * KM]
+    assert got == [(8652.0, 288.0, "retaken"), (8940.0, 288.0, "held"),
+                   (9228.0, 395.125, "approach"), (9623.125, 197.562, "approach"),
+                   (9820.688, 98.781, "approach"), (9919.469, 49.391, "approach"),
+                   (9968.859, 24.695, "approach"), (9993.555, 18.0, "approach"),
+                   (10011.555, 9.0, "shrink"), (10020.555, 5.0, "depth")]
+    assert max(_ratios(steps[:-1])) <= 2.0 + 1e-12
+    first = next(s for s in steps if s.limited_by == "retaken")
+    assert first.approach.until == pytest.approx(10_000 * KM) and not first.approach.engaged
+    assert steps[-1].approach.engaged and steps[-1].approach.floor == pytest.approx(18 * KM)
+
+
+def test_without_the_approach_the_grown_steps_jump_the_burst(burst_stand_ins):
+    # the same run with the approach ignored: retaken three times, the steps grow back to
+    # 500 km and one from 9940 km ends at 10 440 km, past the whole 300 km burst
+    burst_stand_ins(False)
+    steps, _ = _run(_case(6))
+    assert not [x for x, _, _ in _starts(steps) if 10_000 * KM <= x < 10_300 * KM]
+
+
+def test_a_run_resumed_in_an_approach_goes_on_as_the_whole_run(burst_stand_ins):
+    burst_stand_ins(True)
+    whole, passed = _run(_case(6))
+    n = next(i for i, (_, steps) in enumerate(passed) if steps[-1].limited_by == "approach")
+    done = passed[n][1]
+    before = done[-7]
+    resumed, _ = _run(_case(6), first=len(done) + 1, start=before.profiles_after["outer"],
+                      previous=before.distance, done=done)
     assert [(s.index, s.distance, s.limited_by) for s in resumed] == [
         (s.index, s.distance, s.limited_by) for s in whole]

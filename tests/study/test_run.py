@@ -222,6 +222,25 @@ def test_resumed_robust_run_rebuilds_the_steps_it_may_retake(tmp_path):
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
 
 
+def test_the_approach_of_robust_steps_is_stored_for_a_resumed_run(tmp_path, monkeypatch):
+    """Each step stores the approach to a retake's jump in force after it (NaN: none), and
+    a resumed run reads it back (docs/methods.md §10)."""
+    import wearsim.study.runner as runner
+    from wearsim.results.runfile import read_last_steps
+    from wearsim.study.stepping import Approach
+
+    robust = ["run.step_length=robust", "run.step_first=100", "run.steps=2"]
+    plain = run_case(load_case(CASES / "r500.yaml", robust), tmp_path / "plain.h5")
+    assert all(np.isnan(s.approach_until) and np.isnan(s.approach_floor)
+               for s in read_last_steps(plain, 2))
+    monkeypatch.setattr(runner, "_approach_after", lambda *a: Approach(5.0e6, 2.0e3, True))
+    held = run_case(load_case(CASES / "r500.yaml", robust), tmp_path / "held.h5")
+    stored = read_last_steps(held, 2)
+    assert [(s.approach_until, s.approach_floor, s.approach_engaged) for s in stored] == [
+        (5.0e6, 2.0e3, 1)] * 2
+    assert runner._stored_approach(stored) == Approach(5.0e6, 2.0e3, True)
+
+
 def test_killed_run_keeps_its_completed_steps_and_resumes(tmp_path):
     """SIGKILL in the middle of a run: the file holds the completed steps, readable; no
     temporary file is mistaken for a result; --resume completes it."""

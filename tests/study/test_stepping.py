@@ -16,7 +16,12 @@ from reference_data import REPO_ROOT
 from wearsim.case.schema import load_case
 from wearsim.profiles.profile import flange_metrics, worn_profile
 from wearsim.study.runner import initial_profiles
-from wearsim.study.stepping import smoothed_group_depth, step_choice, window_mean
+from wearsim.study.stepping import (
+    Approach,
+    smoothed_group_depth,
+    step_choice,
+    window_mean,
+)
 
 CASES = REPO_ROOT / "cases"
 Y = np.round(np.arange(-0.04, 0.045 + 1e-12, 5e-5), 10)
@@ -109,6 +114,13 @@ def test_robust_step_stays_within_step_growth_of_the_previous_and_in_bounds():
     assert c.limited_by == "held" and c.scale * 280.0 == pytest.approx(free / 1.5)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 1.5,
                     after_retake=True)
+    assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
+    # towards a retake's jump: held to the approach's bound, and a shorter proposal stands
+    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free,
+                    approach=free / 1.5)
+    assert c.limited_by == "approach" and c.scale * 280.0 == pytest.approx(free / 1.5)
+    c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free,
+                    approach=free * 1.5)
     assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
     c = step_choice(_run(step_max=free / 3, step_first=1e9, max_rise=1e-2), 280.0, Y,
                     _tread_depth(), profiles)
@@ -222,3 +234,16 @@ def test_a_held_step_that_the_sd_change_cuts_allows_a_shorter_previous_step():
     assert c.proposed == pytest.approx(m / 1.5, rel=1e-6)  # the depth's own distance
     assert c.limited_by in ("Sd", "qR") and c.scale * 280.0 == pytest.approx(m, rel=0.05)
     assert c.longest_previous == pytest.approx(2 * m, rel=0.05)  # not 4 x m / 1.5
+
+
+def test_an_engaged_approach_leaves_room_to_shrink_by_the_growth_to_its_floor():
+    # docs/methods.md §10: max(floor, previous / g, (1 - 1/g) (until - position)); g = 2
+    a = Approach(until=1000e3, floor=18e3, engaged=True)
+    assert a.longest(0.0, 100e3, 2.0) == pytest.approx(500e3)    # half the room
+    assert a.longest(900e3, 300e3, 2.0) == pytest.approx(150e3)  # not below previous / g
+    assert a.longest(990e3, 10e3, 2.0) == pytest.approx(18e3)    # the floor beside the jump
+    assert a.longest(1000e3, 10e3, 2.0) is None                  # reached: no more approach
+    # with g = 1.5 a third of the room: s + s / (g - 1) = room
+    assert a.longest(400e3, 1e3, 1.5) == pytest.approx(200e3)
+    # a jump seen once holds nothing: only one overshot again engages the approach
+    assert Approach(until=1000e3, floor=18e3, engaged=False).longest(0.0, 100e3, 2.0) is None

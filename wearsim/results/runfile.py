@@ -361,6 +361,11 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
     g.attrs["limited_by"] = getattr(step, "limited_by", "")  # what set the step distance
     g.attrs["dropped"] = getattr(step, "dropped", 0)  # steps run and dropped to retake it
     g.attrs["retakes"] = getattr(step, "retakes", 0)  # times it was retaken
+    # robust steps: the approach to a retake's jump in force after this step (m; NaN: none)
+    approach = getattr(step, "approach", None)
+    g.attrs["approach_until"] = np.nan if approach is None else approach.until
+    g.attrs["approach_floor"] = np.nan if approach is None else approach.floor
+    g.attrs["approach_engaged"] = 0 if approach is None else int(approach.engaged)
     # positions of the step's non-Hertzian tables, and those that did not settle
     g.attrs["contact_positions"] = getattr(step, "contact_positions", 0)
     g.attrs["contact_unsettled"] = getattr(step, "contact_unsettled", 0)
@@ -520,6 +525,9 @@ class StoredStep:
     limited_by: str
     dropped: int
     retakes: int
+    approach_until: float = np.nan  # the approach in force after it (study.stepping), m
+    approach_floor: float = np.nan
+    approach_engaged: int = 0  # 1: the steps are held towards it
 
 
 def read_last_steps(path: str | Path, count: int) -> tuple[StoredStep, ...]:
@@ -534,7 +542,10 @@ def read_last_steps(path: str | Path, count: int) -> tuple[StoredStep, ...]:
             a = f["steps"][step_name(i)].attrs
             out.append(StoredStep(i, {g: read_profile_group(source[g]) for g in GROUPS},
                                   float(a["scale"]), str(a["limited_by"]),
-                                  int(a.get("dropped", 0)), int(a.get("retakes", 0))))
+                                  int(a.get("dropped", 0)), int(a.get("retakes", 0)),
+                                  float(a.get("approach_until", np.nan)),
+                                  float(a.get("approach_floor", np.nan)),
+                                  int(a.get("approach_engaged", 0))))
     return tuple(out)
 
 

@@ -46,7 +46,7 @@ from wearsim.dynamics.model import PackedContact, SimulationResult, UntabulatedN
 from wearsim.errors import InputError, PhysicsError
 from wearsim.profiles.profile import FlangeMetrics, Profile, flange_metrics, worn_profile
 from wearsim.study.network import both_directions
-from wearsim.study.stepping import StepChoice, step_choice
+from wearsim.study.stepping import Approach, StepChoice, beside_jump, step_choice
 from wearsim.wear.pipelines import KPContacts, WearResult, jendel_wear, persson_wear
 
 
@@ -97,6 +97,9 @@ class StepResult:
     # and those whose elastic-strip problem did not settle (WearResult.details)
     wear_patches: int = 0
     wear_unsettled: int = 0
+    # robust steps: the approach to a retake's jump in force for the steps after this one
+    # (study.stepping.Approach; set by iter_steps), None where there is none
+    approach: Approach | None = None
 
 
 def wear_of(case: Case, sim: SimulationResult, wheels: dict[str, Profile],
@@ -350,7 +353,8 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
               previous: float | None = None, remaining: float | None = None,
               cap: float | None = None, choice: StepChoice | None = None,
               after_retake: bool = False,
-              displaced: dict[str, tuple[float, float]] | None = None) -> StepResult:
+              displaced: dict[str, tuple[float, float]] | None = None,
+              approach: float | None = None) -> StepResult:
     """One wear step from the ``profiles`` of the outer and inner wheel groups.
 
     ``sections`` may hold the step's simulations already done (``wearsim compare``
@@ -362,10 +366,12 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     section and side before the step (``wear.rail``; default the new rails).
     ``previous`` is the previous step's distance and ``remaining`` the distance left
     to ``run.until.distance`` (m), for the step length (:mod:`wearsim.study.stepping`);
-    ``cap`` (m) shortens a retaken step (given with its ``sections``) and ``after_retake``
-    holds the step after one; ``choice`` is the distance of a step rebuilt for a resumed
-    run (its stored scale and what set it). ``displaced`` (:func:`displaced_by` of the step
-    before) limits the non-Hertzian tables to those displacements (:func:`step_contact`);
+    ``cap`` (m) shortens a retaken step (given with its ``sections``), ``after_retake``
+    holds the step after one and ``approach`` (m) those towards a retake's jump
+    (:class:`~wearsim.study.stepping.Approach`); ``choice`` is the distance of a step
+    rebuilt for a resumed run (its stored scale and what set it). ``displaced``
+    (:func:`displaced_by` of the step before) limits the non-Hertzian tables to those
+    displacements (:func:`step_contact`);
     a wheelset that goes past them has the step simulated again on tables of every node
     (``contact_retabulated``), so the numbers are those of the whole tables.
     """
@@ -393,7 +399,7 @@ def wear_step(case: Case, index: int, profiles: dict[str, Profile],
     mass = sections[0].simulation.total_mass
     if choice is None:
         choice = step_choice(case.run, simulated, y, depth, profiles, previous, remaining, mass,
-                             cap, after_retake)
+                             cap, after_retake, approach)
     scale = choice.scale
     depth = {w: d * scale for w, d in depth.items()}
     volume = {w: v * scale for w, v in volume.items()}
@@ -636,6 +642,28 @@ def _rebuilt(case: Case, stored: tuple, distance: float, previous: float | None,
     return window
 
 
+def _approach_after(case: Case, approach: Approach | None, taken: _Taken,
+                    trial: StepResult | None, distance: float) -> Approach | None:
+    """The approach (:class:`~wearsim.study.stepping.Approach`) in force after ``taken``.
+
+    Where the proposal of ``trial``, made at the run's ``distance`` (m), retook ``taken``, a
+    new one up to ``distance``, engaged if ``taken`` starts before the end of the one before
+    (the jump the last retake saw, overshot again); otherwise the one before.
+    """
+    if trial is None:
+        return approach
+    again = approach is not None and taken.distance < approach.until * (1 - 1e-12)
+    return Approach(distance, beside_jump(trial.longest_previous, case.run.step_min), again)
+
+
+def _stored_approach(resumed: tuple) -> Approach | None:
+    """The approach in force after a resumed run's last stored step, if any."""
+    if not resumed or not math.isfinite(getattr(resumed[-1], "approach_until", math.nan)):
+        return None
+    last = resumed[-1]
+    return Approach(last.approach_until, last.approach_floor, bool(last.approach_engaged))
+
+
 def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
                progress: Callable[[int, float, float], None] | None = None, *,
                done_distance: float = 0.0, previous: float | None = None,
@@ -658,6 +686,7 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
 
     limits, lookback = case_limits(case), _lookback(case)
     distance, rails, kept, displaced = done_distance, None, previous, None
+    approach = _stored_approach(resumed)
     with section_pool(case) as pool:  # kept for the run: its processes load the kernels once
         window = _rebuilt(case, resumed, distance, previous, pool)
         if window:
@@ -677,9 +706,11 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
             t0 = time.perf_counter()
             try:
                 after_retake = bool(window) and window[-1].step.limited_by == "retaken"
+                bound = (None if approach is None
+                         else approach.longest(distance, previous, case.run.step_growth))
                 step = wear_step(case, index, profiles, tables=tables, progress=progress,
                                  pool=pool, rails=rails, previous=previous, remaining=remaining,
-                                 after_retake=after_retake, displaced=displaced)
+                                 after_retake=after_retake, displaced=displaced, approach=bound)
                 now = _Taken(step, time.perf_counter() - t0, rails, previous, remaining,
                              distance, before)
                 again = (_retaken(case, window, step, now.seconds, kept, pool)
@@ -687,6 +718,9 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
             except PhysicsError as exc:  # say how far the run got
                 raise _failed(exc, index, distance, limits, end) from None
             now = now if again is None else again
+            approach = _approach_after(case, approach, now, None if again is None else step,
+                                       distance)
+            now = dataclasses.replace(now, step=dataclasses.replace(now.step, approach=approach))
             window.append(now)
             yield now.step, now.seconds
             while len(window) > lookback:  # out of reach of a retake from now on

@@ -38,7 +38,11 @@ for a longer distance ``f x simulated``. This module chooses the factor ``f``:
   ``run.step_lookback`` steps back, shorter (:func:`retake`, ``retaken``). The step after
   a retaken one does not grow past it (``held``): the rate jumped close ahead, and an
   adaptive ODE solver likewise lets no step grow right after a rejected one (Hairer,
-  Nørsett & Wanner 1993, *Solving Ordinary Differential Equations I*, §II.4).
+  Nørsett & Wanner 1993, *Solving Ordinary Differential Equations I*, §II.4). Up to the
+  distance at which a retake saw the jump, a second retake that goes back before it (the
+  grown steps overshot the same jump again) makes the steps approach it (:class:`Approach`,
+  ``approach``): each leaves room to shrink by ``run.step_growth`` per step to the retaken
+  bound, so that the step that reaches the jump is short enough beside it.
 """
 
 from __future__ import annotations
@@ -67,9 +71,46 @@ class StepChoice:
 
     scale: float
     limited_by: str   # simulated, distance, max_depth, depth, Sd, qR, fold, growth,
-    #                   shrink, held, step_first, step_min, step_max, until, retaken
+    #                   shrink, held, approach, step_first, step_min, step_max, until,
+    #                   retaken
     proposed: float = np.inf
     longest_previous: float = np.inf
+
+
+@dataclass(frozen=True)
+class Approach:
+    """Where a retake saw the wear rate jump, and the steps towards it once it is overshot
+    again.
+
+    A retake (:func:`retake`) is set off where the proposal from the profiles at ``until``
+    (the run's distance, m, at the end of the step found too long) allows less than that
+    step / g² (g = ``run.step_growth``): the rate jumped somewhere before ``until``, and the
+    step that reaches the jump must be no longer than the retake's bound (``floor``, m:
+    ``RETAKE_MARGIN`` x the longest previous step that proposal allows). Where the steps
+    grown by g from the retaken one overshoot that jump again (the next retake goes back
+    to before ``until``), the approach is ``engaged``: up to ``until`` a step from
+    ``position`` is then held to
+
+        max(floor, previous / g, (1 - 1/g) (until - position)),
+
+    which leaves room for the steps after it to shrink by g per step down to ``floor``
+    before ``until`` (the steps after s need s / (g - 1), so that s + s / (g - 1) <=
+    until - position), and never asks a step to be shorter than the previous one / g.
+    Without it the Jendel network's runs retook the steps before a burst over and over,
+    each time growing past it again (docs/methods.md §10).
+    """
+
+    until: float   # run distance at which the retake's proposal was made, m
+    floor: float   # the longest step beside the jump, m
+    engaged: bool  # the jump was overshot again: the steps are held towards it
+
+    def longest(self, position: float, previous: float, growth: float) -> float | None:
+        """The most a step from ``position`` (m) after one of ``previous`` (m) may be, or
+        None where the approach is not engaged or ``position`` has reached ``until``."""
+        if not self.engaged or position >= self.until * (1.0 - 1e-12):
+            return None
+        room = (1.0 - 1.0 / growth) * (self.until - position)
+        return max(self.floor, previous / growth, room)
 
 
 def window_mean(y: np.ndarray, depth: np.ndarray, width: float) -> np.ndarray:
@@ -116,11 +157,14 @@ def _metric_factor(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str,
 
 def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
                   profiles: dict[str, Profile], previous: float | None,
-                  cap: float | None = None, after_retake: bool = False) -> StepChoice:
+                  cap: float | None = None, after_retake: bool = False,
+                  approach: float | None = None) -> StepChoice:
     """The ``robust`` step factor (module docstring); ``depth`` is for ``simulated`` m.
 
     ``cap`` (m) shortens a retaken step (:func:`retake`); ``after_retake``: the previous
-    step was retaken, so this one is held to its distance (``held``).
+    step was retaken, so this one is held to its distance (``held``); ``approach`` (m,
+    :meth:`Approach.longest`) holds a step towards the distance where a retake saw the
+    rate jump (``approach``).
     """
     smoothed = smoothed_group_depth(y, depth, run.depth_window)
     if smoothed <= 0.0:
@@ -150,6 +194,8 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
             f_metric * simulated, which)
     elif previous is None and distance > run.step_first:
         distance, why = run.step_first, "step_first"
+    if approach is not None and distance > approach:
+        distance, why = approach, "approach"
     if distance > run.step_max:
         distance, why = run.step_max, "step_max"
     elif distance < run.step_min:
@@ -164,6 +210,13 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
 RETAKE_MARGIN = 0.9  # a retaken step is this much shorter than the longest it may be:
 #                     the next step's proposal, from the retaken step's new profiles,
 #                     comes out a little shorter than the one that set the retake
+
+
+def beside_jump(longest: float, step_min: float) -> float:
+    """The distance (m) of a step retaken to lie beside a jump whose proposal allows at most
+    ``longest`` before it (:attr:`StepChoice.longest_previous`): ``RETAKE_MARGIN`` inside
+    that bound, and no shorter than ``run.step_min``."""
+    return max(RETAKE_MARGIN * longest, step_min)
 
 
 def retake(distances: list[float], longest: float, growth: float, step_min: float
@@ -184,7 +237,7 @@ def retake(distances: list[float], longest: float, growth: float, step_min: floa
     i = len(distances) - 1
     if i < 1 or distances[i] <= longest * (1.0 + 1e-9):
         return None
-    target = max(RETAKE_MARGIN * longest, step_min)
+    target = beside_jump(longest, step_min)
     while distances[i - 1] is not None and target < distances[i - 1] / growth:
         if i == 1:  # the step before cannot be retaken: shorten as far as it allows
             target = distances[0] / growth
@@ -207,7 +260,8 @@ def _folds(profiles: dict[str, Profile], y: np.ndarray, depth: dict[str, np.ndar
 def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarray],
                 profiles: dict[str, Profile], previous: float | None = None,
                 remaining: float | None = None, vehicle_mass: float | None = None,
-                cap: float | None = None, after_retake: bool = False) -> StepChoice:
+                cap: float | None = None, after_retake: bool = False,
+                approach: float | None = None) -> StepChoice:
     """The step factor of ``run.step_length`` (a :class:`~wearsim.case.schema.RunSpec`).
 
     ``depth`` holds the outer and inner group depths (m) of the ``simulated`` distance (m),
@@ -216,7 +270,9 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
     With ``run.step_length = tonnage`` a step is ``step_tonnage`` (MGT) of passes of the
     vehicle of mass ``vehicle_mass`` (kg) over the (network-weighted) sections. ``cap``
     (m, ``robust`` only) is the distance of a retaken step (:func:`retake`);
-    ``after_retake`` says that the previous step was one (``robust`` only: no growth).
+    ``after_retake`` says that the previous step was one (``robust`` only: no growth) and
+    ``approach`` (m, ``robust`` only) is the most a step towards a retake's jump may be
+    (:class:`Approach`).
     """
     if run.step_length == "simulated":
         choice = StepChoice(1.0, "simulated")
@@ -232,7 +288,7 @@ def step_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndarra
         choice = StepChoice(run.max_depth / deepest, "max_depth")
     else:
         choice = robust_choice(run, simulated, y, depth, profiles, previous, cap,
-                               after_retake)
+                               after_retake, approach)
     if remaining is not None and choice.scale * simulated > remaining:
         choice = StepChoice(remaining / simulated, "until", choice.proposed,
                             choice.longest_previous)
