@@ -8,7 +8,9 @@ no longer than a retaken step before it). The
 expected behaviour is worked by hand from the rules of docs/methods.md §10: without
 retakes the step after the jump is 2.5 times shorter than the one before; with them every
 step is within twice its neighbours, and a resumed run, which simulates its last steps
-again, goes on as the whole run does.
+again, goes on as the whole run does. Where a jump recovers over 1000 km (qR proposals,
+not held), three retakes at most keep every pair within 2x and two do not; that test
+checks the property, not a worked sequence.
 """
 
 from __future__ import annotations
@@ -61,21 +63,31 @@ class _Step:
         return self.distance
 
 
-def _stand_in(calls: list, allowed=_allowed, approaching: bool = True):
+@dataclass(frozen=True)
+class _QrStep(_Step):
+    """A step whose proposal a qR change set: not held, so the bound is 2 x the proposal."""
+
+    @property
+    def longest_previous(self) -> float:
+        return 2 * self.proposed
+
+
+def _stand_in(calls: list, allowed=_allowed, approaching: bool = True, limit: str = "depth"):
     """wear_step's stand-in; ``approaching=False`` ignores the approach to a retake's jump
-    (the steps as they were before it)."""
+    (the steps as they were before it); ``limit="qR"``: the proposals are qR's, which a
+    shrinking step does not hold (docs/methods.md §10)."""
     def wear_step(case, index, profiles, tables=None, progress=None, pool=None, rails=None,
                   previous=None, remaining=None, cap=None, sections=None, choice=None,
                   after_retake=False, displaced=None, approach=None):
         calls.append((index, sections is not None))
         start = profiles["outer"]
         proposed = allowed(start)
-        distance, why = proposed, "depth"
+        distance, why = proposed, limit
         if after_retake and distance > previous:
             distance, why = previous, "held"
         elif previous is not None and distance > 2 * previous:
             distance, why = 2 * previous, "growth"
-        elif previous is not None and distance < previous / 2:
+        elif limit == "depth" and previous is not None and distance < previous / 2:
             distance, why = min(previous / 2, 2 * proposed), "shrink"
         if approaching and approach is not None and distance > approach:
             distance, why = approach, "approach"
@@ -86,7 +98,8 @@ def _stand_in(calls: list, allowed=_allowed, approaching: bool = True):
         if choice is not None:  # a step rebuilt for a resumed run
             distance, why = choice.scale, choice.limited_by
         after = {"outer": start + distance, "inner": start + distance}
-        return _Step(index, distance, proposed, why, profiles, after, ("simulated", start))
+        kind = _Step if limit == "depth" else _QrStep
+        return kind(index, distance, proposed, why, profiles, after, ("simulated", start))
     return wear_step
 
 
@@ -241,3 +254,32 @@ def test_a_run_resumed_in_an_approach_goes_on_as_the_whole_run(burst_stand_ins):
                       previous=before.distance, done=done)
     assert [(s.index, s.distance, s.limited_by) for s in resumed] == [
         (s.index, s.distance, s.limited_by) for s in whole]
+
+
+def _recovering(position: float) -> float:
+    """A jump that recovers: 10 km allowed at 10 000 km, rising linearly to 500 km at
+    11 000 km; 500 km elsewhere."""
+    x = (position - 10_000 * KM) / (1000 * KM)
+    return (10 + 490 * x) * KM if 0.0 <= x < 1.0 else 500 * KM
+
+
+@pytest.mark.parametrize("most, within", [(2, False), (None, True)])
+def test_three_retakes_keep_the_steps_within_twice_where_a_jump_recovers(monkeypatch, most,
+                                                                         within):
+    # Behind such a jump each retake ends the step earlier, where the qR proposal is shorter
+    # still (as behind one step of the USFD network late in its run). With at most two retakes
+    # a step retaken twice stands and blocks the retakes before it: the step after it is
+    # more than twice shorter (56.1 km, then 24.5 km); with the run's MAX_RETAKES (three)
+    # the chain goes back and every pair stays within 2x.
+    calls: list = []
+    monkeypatch.setattr(runner, "wear_step", _stand_in(calls, _recovering, limit="qR"))
+    monkeypatch.setattr(runner, "section_tables", lambda *a, **k: {0: {}})
+    monkeypatch.setattr(limits, "measures_of", lambda profiles, *a, **k: profiles["outer"])
+    monkeypatch.setattr(limits, "first_crossing", lambda *a: None)
+    if most is not None:
+        monkeypatch.setattr(runner, "MAX_RETAKES", most)
+    steps, _ = _run(_case(6))
+    assert sum(s.distance for s in steps) == pytest.approx(2.0e7)
+    assert max(s.retakes for s in steps) <= runner.MAX_RETAKES
+    assert (max(_ratios(steps[:-1])) <= 2.0 + 1e-12) is within
+

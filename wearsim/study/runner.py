@@ -572,7 +572,7 @@ class _Taken:
     before: object          # the reprofiling measures before it (study.limits)
 
 
-MAX_RETAKES = 2  # a step is retaken at most this often: each retake reruns the steps after it
+MAX_RETAKES = 3  # a step is retaken at most this often: each retake reruns the steps after it
 
 
 def _lookback(case: Case) -> int:
