@@ -108,6 +108,12 @@ def test_robust_step_stays_within_step_growth_of_the_previous_and_in_bounds():
     assert c.limited_by == "shrink" and c.scale * 280.0 == pytest.approx(free * 2)
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free * 1.5)
     assert c.limited_by == "depth" and c.scale * 280.0 == pytest.approx(free)
+    # a proposal below step_min counts as step_min in the hold: a step of 6 x the proposal
+    # before it is followed by 3 x (half of it), not by 2 x (twice the proposal), where
+    # step_min is 2 x the proposal (twice the proposal would be 3 times shorter)
+    c = step_choice(dataclasses.replace(run, step_min=free * 2), 280.0, Y, _tread_depth(),
+                    profiles, previous=free * 6)
+    assert c.limited_by == "shrink" and c.scale * 280.0 == pytest.approx(free * 3)
     # after a retaken step: no growth past it, and a shorter proposal stands
     c = step_choice(run, 280.0, Y, _tread_depth(), profiles, previous=free / 1.5,
                     after_retake=True)

@@ -186,8 +186,9 @@ def robust_choice(run, simulated: float, y: np.ndarray, depth: dict[str, np.ndar
     elif previous is not None and why == "depth" and distance < previous / g:
         # the depth rate jumped (e.g. flange cells crossing Jendel's k1 pressure): shorten by
         # at most step_growth, still within the Sd and qR changes, and wear at most
-        # step_growth times max_depth (a rate that jumps tenfold must not wear 1 mm)
-        held = min(previous / g, g * distance)
+        # step_growth times max_depth (a rate that jumps tenfold must not wear 1 mm); a
+        # proposal below step_min counts as step_min, the shortest step the run takes
+        held = min(previous / g, g * max(distance, run.step_min))
         f_metric, which = _metric_factor(profiles, y, depth, held / simulated, run)
         longest = g * min(g * proposed, f_metric * simulated)
         distance, why = (held, "shrink") if f_metric * simulated >= held else (
