@@ -282,4 +282,3 @@ def test_three_retakes_keep_the_steps_within_twice_where_a_jump_recovers(monkeyp
     assert sum(s.distance for s in steps) == pytest.approx(2.0e7)
     assert max(s.retakes for s in steps) <= runner.MAX_RETAKES
     assert (max(_ratios(steps[:-1])) <= 2.0 + 1e-12) is within
-
