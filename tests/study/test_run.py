@@ -242,11 +242,12 @@ def test_the_approach_of_robust_steps_is_stored_for_a_resumed_run(tmp_path, monk
 
 
 def test_killed_run_keeps_its_completed_steps_and_resumes(tmp_path):
-    """SIGKILL in the middle of a run: the file holds the completed steps, readable; no
-    temporary file is mistaken for a result; --resume completes it."""
+    """SIGKILL in the middle of a run: the file holds the steps written before it (in
+    batches, wearsim.results.writer), readable; no temporary file is mistaken for a
+    result; --resume completes it."""
     out = tmp_path / "killed.h5"
     cmd = [sys.executable, "-m", "wearsim.cli", "run", str(CASES / "tangent.yaml"), "-o",
-           str(out), "--set", "run.steps=6", "--quiet"]
+           str(out), "--set", "run.steps=12", "--quiet"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.time() + 120
     while time.time() < deadline:
@@ -260,12 +261,12 @@ def test_killed_run_keeps_its_completed_steps_and_resumes(tmp_path):
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     steps = completed_steps(out)
-    assert 2 <= len(steps) < 6 and steps == list(range(1, len(steps) + 1))
+    assert 2 <= len(steps) < 12 and steps == list(range(1, len(steps) + 1))
     with h5py.File(out) as f:
         assert f[f"steps/{steps[-1]:04d}/wear/depth_outer"].shape[0] > 100
     result = subprocess.run([*cmd, "--resume"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    assert completed_steps(out) == [1, 2, 3, 4, 5, 6]
+    assert completed_steps(out) == list(range(1, 13))
 
 
 def test_layout_and_no_silent_overwrite(tmp_path, capsys):

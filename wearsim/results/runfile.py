@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -224,21 +225,30 @@ def read_profile_group(group: h5py.Group) -> Profile:
 
 
 def create_run_file(path: str | Path, case, profiles: dict[str, Profile],
-                    parameters: dict[str, Any], first_step=None, *, histories: bool | None = None,
-                    wall_time: float | None = None) -> Path:
+                    parameters: dict[str, Any], steps: Sequence[tuple[Any, float | None]] = (),
+                    *, histories: bool | None = None) -> Path:
     """A new run file: the case as run, the software version, every parameter, the
-    initial profiles and, when given, its first completed step. Written atomically
-    (an existing file at ``path`` is replaced only once the new one is complete)."""
+    initial profiles and its first completed ``steps`` ((step, wall time s) pairs, as
+    :func:`append_steps`). Written atomically (an existing file at ``path`` is replaced
+    only once the new one is complete)."""
     path = Path(path)
-    # keeping the last step's histories only deletes the previous ones: a persistent free-space
-    # manager lets the next histories reuse their space, so the file does not grow with them
-    space = ({"fs_strategy": "fsm", "fs_persist": True}
-             if case.run.keep_history == "last" else {})
-    with hdf5_output(path, **space) as f:
+    with hdf5_output(path, **_free_space(case)) as f:
         write_run_header(f, case, profiles, parameters)
-        if first_step is not None:
-            write_step(f, first_step, case, histories, wall_time)
+        for step, wall_time in steps:
+            write_step(f, step, case, histories, wall_time)
     return path
+
+
+def _free_space(case) -> dict[str, Any]:
+    """File-creation options: a persistent free-space manager where steps are deleted.
+
+    Keeping the last step's histories deletes the previous ones, and a retaken step
+    (robust steps) deletes the steps after it; space freed so is lost when the file is
+    closed unless its free-space manager persists, and the next write reuses it. (A
+    Jendel network run to 93 600 km took 556 MB, 368 MB of it in use.)"""
+    if case.run.keep_history == "last" or case.run.step_length == "robust":
+        return {"fs_strategy": "fsm", "fs_persist": True}
+    return {}
 
 
 def environment() -> str:
@@ -283,16 +293,25 @@ def write_run_header(f: h5py.File, case, profiles: dict[str, Profile],
 
 def append_step(path: str | Path, step, case, histories: bool | None = None,
                 wall_time: float | None = None) -> None:
-    """Add one completed wear step to a run file without ever leaving it half-written.
+    """Add one completed wear step to a run file (:func:`append_steps`)."""
+    append_steps(path, [(step, wall_time)], case, histories)
 
-    The file is read into memory, the step added there, and the new file written
-    beside the original and moved over it in one rename: a run killed (or a disk
-    that fills up) at any moment leaves the file as it was after its last completed step.
+
+def append_steps(path: str | Path, steps: Sequence[tuple[Any, float | None]], case,
+                 histories: bool | None = None) -> None:
+    """Add completed wear steps ((step, wall time s) pairs, in order) to a run file without
+    ever leaving it half-written.
+
+    The file is copied beside the original, the steps added to the copy, and the copy
+    moved over the original in one rename: a run killed (or a disk that fills up) at any
+    moment leaves the file as it was after its last write. The copy costs time in
+    proportion to the file (:class:`wearsim.results.writer.RunFileWriter` bounds it).
     ``histories``: as :func:`write_step`.
     """
     path = Path(path)
     with hdf5_output(path, base=path) as f:
-        write_step(f, step, case, histories, wall_time)
+        for step, wall_time in steps:
+            write_step(f, step, case, histories, wall_time)
 
 
 def write_step(f: h5py.File, step, case, histories: bool | None = None,

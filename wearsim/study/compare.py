@@ -200,7 +200,7 @@ def compare_pipelines(cases: tuple, folder: str | Path, *, force: bool = False,
                      for case in cases]
             for case, step, path in zip(cases, steps, paths, strict=True):
                 if index == 1:  # the files appear with their first completed step
-                    create_run_file(path, case, initial, run_parameters(case), step)
+                    create_run_file(path, case, initial, run_parameters(case), [(step, None)])
                 else:
                     append_step(path, step, case)
             profiles, tables = steps[0].profiles_after, steps[0].tables_after

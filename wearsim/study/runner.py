@@ -753,8 +753,10 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
     replaced then, and only with ``force``), so a run that fails in its first step
     leaves no file. With ``resume`` an interrupted run's file is continued after its
     last completed step (without a file, a run killed before its first step was
-    complete, it starts anew). Each completed step is added to the file at once
-    (:func:`wearsim.results.runfile.append_step`). ``report(step, seconds)`` is called
+    complete, it starts anew). The completed steps are added to the file in batches
+    whose copies cost at most about a twentieth of the run, and every step held is
+    written when the run ends, however it ends
+    (:class:`wearsim.results.writer.RunFileWriter`). ``report(step, seconds)`` is called
     after each step, ``progress(section, t, duration)`` during each simulation. Returns
     the path.
     """
@@ -762,7 +764,8 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
 
     from wearsim.case.translate import check_inputs, input_files
     from wearsim.results.files import check_output, remove_stale_parts
-    from wearsim.results.runfile import append_step, create_run_file, read_run_state
+    from wearsim.results.runfile import read_run_state
+    from wearsim.results.writer import RunFileWriter
 
     path = Path(path)
     check_output(path, force=True, suffixes=RUN_SUFFIXES, inputs=input_files(case))
@@ -796,27 +799,27 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
     # keep_history last: the histories of the run's last step are written once, when the
     # run ends (also by a failure or Ctrl-C), not with every step and removed again
     histories = case.run.keep_history == "all"
-    initial, end, last = profiles, {}, None
+    writer = RunFileWriter(path, case, histories,
+                           None if resume else (profiles, run_parameters(case)))
+    end, last = {}, None
     try:
         for step, seconds in iter_steps(case, profiles, len(done) + 1, progress,
                                         done_distance=sum(before),
                                         previous=before[-1] if before else None,
                                         end=end, resumed=stored):
-            if not resume and step.index == 1:
-                create_run_file(path, case, initial, run_parameters(case), step,
-                                histories=histories, wall_time=seconds)
-            else:
-                append_step(path, step, case, histories=histories, wall_time=seconds)
+            writer.add(step, seconds)
             last = step
             if report is not None:
                 report(step, seconds)
     except PhysicsError:
+        writer.flush()
         # the file says why its steps end where they do (a failure before any step of this
         # call, e.g. in the resumed profiles' tables, leaves its run end as it was)
         if path.exists() and "stopped_by" in end:
             write_run_end(path, end["stopped_by"], end["distance"], end["limits"], None)
         raise
     finally:
+        writer.flush()  # the steps held, however the run ends (Ctrl-C too)
         if last is not None and case.run.keep_history == "last":
             from wearsim.results.runfile import write_last_histories
 
