@@ -127,3 +127,35 @@ def test_robust_runs_keep_the_space_of_deleted_steps_for_reuse(tmp_path):
         assert strategy == h5py.h5f.FSPACE_STRATEGY_FSM_AGGR and persist
     with h5py.File(plain) as f:
         assert not f.id.get_create_plist().get_file_space_strategy()[1]
+
+
+def test_sigterm_stops_wearsim_run_with_the_steps_held_written(tmp_path, monkeypatch, capsys):
+    """``wearsim run`` sent SIGTERM (kill's default) after its second step, which the writer
+    still holds: exit status 130, both steps in the file, the command that continues it in
+    the message, and SIGTERM's handler as it was before. (Python's default handler would
+    end the process, here the test's, at once.)"""
+    import os
+    import signal
+
+    from wearsim.cli import main
+
+    monkeypatch.setattr(writer_module, "WRITE_SPACING", 1e9)
+    add = RunFileWriter.add
+
+    def add_then_terminate(self, step, wall_time=None):
+        add(self, step, wall_time)
+        if step.index == 2:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(RunFileWriter, "add", add_then_terminate)
+    before = signal.getsignal(signal.SIGTERM)
+    out = tmp_path / "r.h5"
+    args = ["run", str(TANGENT), "-o", str(out), "--quiet"]
+    for setting in SHORT:
+        args += ["--set", setting]
+    with pytest.raises(SystemExit) as stopped:
+        main(args)
+    assert stopped.value.code == 130
+    assert completed_steps(out) == [1, 2]
+    assert "--resume" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGTERM) is before

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
 from pathlib import Path
 
@@ -25,9 +28,10 @@ def command(case_file: str, output: str | None, overrides: tuple[str, ...], resu
             force: bool, quiet: bool) -> None:
     """Run the wear steps of a case: geometry, dynamics, wear, profile update.
 
-    Each completed step is added to the result file at once; a run that is
-    stopped leaves every completed step readable, and --resume continues it to
-    the same numbers as an uninterrupted run. In a terminal, live bars show the
+    The completed steps are added to the result file as the run goes (a long
+    run's in batches); Ctrl-C or SIGTERM (kill's default) stops it with every
+    completed step written, and --resume continues it to the same numbers as an
+    uninterrupted run. In a terminal, live bars show the
     run (steps, km done and to go, time left) and the simulation under way;
     otherwise one line per step; --quiet shows neither.
     """
@@ -43,12 +47,34 @@ def command(case_file: str, output: str | None, overrides: tuple[str, ...], resu
                        "kernels for this machine (kept for later runs)", err=True)
     start = time.perf_counter()
     try:
-        wearsim.run(case, path, resume=resume, force=force, progress=not quiet)
+        with _terminate_as_interrupt():
+            wearsim.run(case, path, resume=resume, force=force, progress=not quiet)
     except KeyboardInterrupt:
         raise Interrupted(_interrupted(case_file, path, overrides)) from None
     if not quiet:
         click.echo(f"{case.name}: done in {time.perf_counter() - start:.1f} s; "
                    f"{run_end_text(path)}; results in {path}")
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """SIGTERM (kill's default signal, a batch system's time limit) stops the run as Ctrl-C
+    does, so that the steps it holds are written (``wearsim.results.writer``) and the
+    message says how to continue; Python's default would end the process at once. The
+    previous handler comes back after the block (main thread only: elsewhere nothing
+    changes)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def run_end_text(path: Path) -> str:
