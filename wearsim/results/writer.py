@@ -9,9 +9,10 @@ step the copies of a run cost in proportion to the square of its steps (docs/met
 §12, benchmarks/run_file.py). The writer holds the
 steps until the time since its last write reaches ``WRITE_SPACING`` times what that write
 took (so that writing costs at most about 1 / (1 + ``WRITE_SPACING``) of the run), or
-until it holds ``MAX_PENDING`` steps, and writes them in one copy. A small file is
-written after every step as before. Only when the file is written depends on the
-machine's speed; what is written does not.
+until it holds ``MAX_PENDING`` steps (which bounds the memory and the steps a run killed
+outright loses; where it comes first, one copy per ``MAX_PENDING`` steps), and writes them
+in one copy. A small file is written after every step. Only when the file is written
+depends on the machine's speed; what is written does not.
 """
 
 from __future__ import annotations

@@ -754,9 +754,8 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
     leaves no file. With ``resume`` an interrupted run's file is continued after its
     last completed step (without a file, a run killed before its first step was
     complete, it starts anew). The completed steps are added to the file in batches
-    whose copies cost at most about a twentieth of the run, and every step held is
-    written when the run ends, however it ends
-    (:class:`wearsim.results.writer.RunFileWriter`). ``report(step, seconds)`` is called
+    (:class:`wearsim.results.writer.RunFileWriter`), and every step held is written when
+    the run ends, by a physics failure, an error or Ctrl-C too. ``report(step, seconds)`` is called
     after each step, ``progress(section, t, duration)`` during each simulation. Returns
     the path.
     """
