@@ -151,6 +151,20 @@ def limits_figure(run: RunRecord, path: str | Path) -> Path:
     return figures.save_png(fig, Path(path))
 
 
+# what may set a step's distance (docs/methods.md §10), each with its own colour of tab20
+# so that a reason looks the same in every figure and no two share one
+STEP_REASONS = ("depth", "Sd", "qR", "fold", "growth", "shrink", "held", "approach",
+                "retaken", "step_first", "step_min", "step_max", "until", "simulated",
+                "distance", "tonnage", "max_depth")
+
+
+def _reason_color(reason: str):
+    """The colour of a step-distance reason: its place in ``STEP_REASONS``, else grey."""
+    if reason not in STEP_REASONS:
+        return "0.3"
+    return plt.get_cmap("tab20")(STEP_REASONS.index(reason) % 20)
+
+
 def step_figure(run: RunRecord, path: str | Path) -> Path:
     """Distance of each wear step against the running distance, marked by what set it."""
     _need_steps(run)
@@ -162,9 +176,9 @@ def step_figure(run: RunRecord, path: str | Path) -> Path:
     d = np.array([s.distance for s in run.steps]) / 1e3
     fig, ax = plt.subplots(figsize=(9, 4.5), layout="constrained")
     ax.plot(km, d, "-", color="0.6")
-    for n, reason in enumerate(sorted(set(why))):
+    for reason in sorted(set(why)):
         sel = [i for i, w in enumerate(why) if w == reason]
-        ax.plot(km[sel], d[sel], "o", color=f"C{n}", label=reason or "unknown")
+        ax.plot(km[sel], d[sel], "o", color=_reason_color(reason), label=reason or "unknown")
     ax.set_yscale("log")
     ax.set_xlabel("running distance at the end of the step [km]")
     _km_ticks(ax)
