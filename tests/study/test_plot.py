@@ -152,3 +152,17 @@ def test_titles_name_the_wear_law_where_it_is_not_archards(run_file):
     assert run.law == "archard" and plots._title(run, "x") == f"{run.case_name} (jendel): x"
     usfd = plots.RunRecord(run.path, "network_usfd", "jendel", run.initial, run.steps, "usfd")
     assert plots._title(usfd, "x") == "network_usfd (jendel, usfd wear): x"
+
+
+def test_every_step_reason_has_a_colour_of_its_own():
+    """The step-distance figure: no two reasons that set a step share a colour (with the
+    default cycle's ten colours 'approach' and 'until' did), and the robust steps' reasons
+    (docs/methods.md §10, `limited_by`) are all among them."""
+    from wearsim.study.longplots import STEP_REASONS, _reason_color
+
+    colours = {tuple(np.round(matplotlib.colors.to_rgba(_reason_color(r)), 6))
+               for r in STEP_REASONS}
+    assert len(colours) == len(STEP_REASONS)
+    robust = {"depth", "Sd", "qR", "fold", "growth", "shrink", "held", "approach",
+              "step_first", "step_min", "step_max", "until", "retaken"}
+    assert robust <= set(STEP_REASONS)
