@@ -50,6 +50,7 @@ class _Step:
     conicity: tuple = ()
     dropped: int = 0
     retakes: int = 0
+    rebuild: int = 0
     displaced: None = None
     approach: object = None
 
@@ -118,20 +119,26 @@ def _case(lookback: int):
                             "run.until.distance=2.0e7", f"run.step_lookback={lookback}"])
 
 
-def _run(case, first=1, start=0.0, previous=None, done=()):
+def _run(case, done=()):
     """The steps as a result file ends up with them (a step replaces those from its index
     on), and the indices of the steps passed on. ``done``: the steps of an interrupted
-    run, the last six of which the resumed run rebuilds."""
+    run, of which the resumed run rebuilds those the whole run held (the last one's
+    ``rebuild``), as ``wearsim run --resume`` does."""
     from wearsim.results.runfile import StoredStep
 
     steps, passed = list(done), []
+    n = done[-1].rebuild if done else 0
+    before = done[-n - 1] if len(done) > n else None
+    start = before.profiles_after["outer"] if before else 0.0
     resumed = tuple(StoredStep(s.index, s.profiles_before, s.scale, s.limited_by, s.dropped,
                                s.retakes, *((s.approach.until, s.approach.floor,
                                              int(s.approach.engaged))
                                             if s.approach else ()))
-                    for s in done[-6:])
-    for step, _ in runner.iter_steps(case, {"outer": start, "inner": start}, first,
-                                     done_distance=start, previous=previous, resumed=resumed):
+                    for s in done[len(done) - n:])
+    for step, _ in runner.iter_steps(case, {"outer": start, "inner": start}, len(done) + 1,
+                                     done_distance=start,
+                                     previous=before.distance if before else None,
+                                     resumed=resumed):
         del steps[step.index - 1:]
         steps.append(step)
         passed.append((step.index, list(steps)))
@@ -177,9 +184,7 @@ def test_a_resumed_run_rebuilds_its_last_steps_and_goes_on_as_the_whole_run(stan
     # and the resumed run must retake one of them as the whole run did
     n = next(i for i in range(1, len(passed)) if passed[i][0] <= passed[i - 1][0])
     done = passed[n - 1][1]
-    before = done[-7]
-    resumed, again = _run(_case(6), first=len(done) + 1, start=before.profiles_after["outer"],
-                          previous=before.distance, done=done)
+    resumed, again = _run(_case(6), done=done)
     assert again[0][0] < len(done) + 1  # it retook a step of the interrupted run
     assert [(s.index, s.distance, s.limited_by) for s in resumed] == [
         (s.index, s.distance, s.limited_by) for s in whole]
@@ -249,9 +254,7 @@ def test_a_run_resumed_in_an_approach_goes_on_as_the_whole_run(burst_stand_ins):
     whole, passed = _run(_case(6))
     n = next(i for i, (_, steps) in enumerate(passed) if steps[-1].limited_by == "approach")
     done = passed[n][1]
-    before = done[-7]
-    resumed, _ = _run(_case(6), first=len(done) + 1, start=before.profiles_after["outer"],
-                      previous=before.distance, done=done)
+    resumed, _ = _run(_case(6), done=done)
     assert [(s.index, s.distance, s.limited_by) for s in resumed] == [
         (s.index, s.distance, s.limited_by) for s in whole]
 
@@ -282,3 +285,41 @@ def test_three_retakes_keep_the_steps_within_twice_where_a_jump_recovers(monkeyp
     assert sum(s.distance for s in steps) == pytest.approx(2.0e7)
     assert max(s.retakes for s in steps) <= runner.MAX_RETAKES
     assert (max(_ratios(steps[:-1])) <= 2.0 + 1e-12) is within
+
+
+# bursts (start km, length km, fold of the rate) of a made-up run of many flange bursts, as
+# the Jendel network's (docs/methods.md §10, "Beyond 1000 km")
+BURSTS = ((2653, 46, 20), (3194, 50, 3), (4025, 276, 3), (4717, 68, 50), (5578, 275, 100),
+          (6071, 6, 30), (6882, 246, 50), (7278, 27, 3), (9535, 21, 3), (10680, 26, 50),
+          (11705, 103, 100), (12161, 270, 50), (12191, 112, 3), (12802, 232, 50),
+          (13377, 166, 50), (14976, 170, 5), (17560, 217, 3), (18303, 150, 5),
+          (18443, 26, 100), (18941, 50, 10))
+
+
+def _bursts(position: float) -> float:
+    for start, length, fold in BURSTS:
+        if start * KM <= position < (start + length) * KM:
+            return 500 * KM / fold
+    return 500 * KM
+
+
+@pytest.mark.parametrize("held, within", [(1, False), (2, True)])
+def test_the_steps_before_a_retaken_one_stay_within_reach(monkeypatch, held, within):
+    # A retake of the oldest step of the window used to leave the retaken step alone in it:
+    # a jump right after it could not be taken up by the steps before it, out of reach (on
+    # the Jendel network a 103 km step, then 9.6 km at 28 times the rate). With the older
+    # steps held (runner.HELD = 2, the window filled again from them) every pair here stays
+    # within 2x; with the window as it was (HELD = 1) some pair does not. Either way a run
+    # resumed at any step rebuilds the steps the whole run held there and goes on as it did.
+    calls: list = []
+    monkeypatch.setattr(runner, "wear_step", _stand_in(calls, _bursts))
+    monkeypatch.setattr(runner, "section_tables", lambda *a, **k: {0: {}})
+    monkeypatch.setattr(limits, "measures_of", lambda profiles, *a, **k: profiles["outer"])
+    monkeypatch.setattr(limits, "first_crossing", lambda *a: None)
+    monkeypatch.setattr(runner, "HELD", held)
+    whole, passed = _run(_case(6))
+    assert (max(_ratios(whole[:-1])) <= 2.0 + 1e-12) is within
+    key = [(s.index, s.distance, s.limited_by) for s in whole]
+    for _, done in passed:
+        resumed, _ = _run(_case(6), done=done)
+        assert [(s.index, s.distance, s.limited_by) for s in resumed] == key

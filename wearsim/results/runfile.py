@@ -380,6 +380,8 @@ def _write_step(g: h5py.Group, step, case, histories: bool) -> None:
     g.attrs["limited_by"] = getattr(step, "limited_by", "")  # what set the step distance
     g.attrs["dropped"] = getattr(step, "dropped", 0)  # steps run and dropped to retake it
     g.attrs["retakes"] = getattr(step, "retakes", 0)  # times it was retaken
+    # steps the run held after it (with it), which a run resumed after it simulates again
+    g.attrs["rebuild"] = getattr(step, "rebuild", 0)
     # robust steps: the approach to a retake's jump in force after this step (m; NaN: none)
     approach = getattr(step, "approach", None)
     g.attrs["approach_until"] = np.nan if approach is None else approach.until
@@ -566,6 +568,17 @@ def read_last_steps(path: str | Path, count: int) -> tuple[StoredStep, ...]:
                                   float(a.get("approach_floor", np.nan)),
                                   int(a.get("approach_engaged", 0))))
     return tuple(out)
+
+
+def held_steps(path: str | Path, default: int) -> int:
+    """How many steps a run held in memory after the last completed step of its file (its
+    ``rebuild`` attribute: a resumed run simulates them again); ``default`` for a file
+    without it."""
+    with h5py.File(path, "r") as f:
+        done = sorted(int(k) for k, v in f["steps"].items() if v.attrs.get("complete", False))
+        if not done:
+            return default
+        return int(f["steps"][step_name(done[-1])].attrs.get("rebuild", default))
 
 
 def step_distances(path: str | Path) -> list[float]:

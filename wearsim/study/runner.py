@@ -85,6 +85,8 @@ class StepResult:
     longest_previous: float = np.inf      # the longest step before it within step_growth, m
     dropped: int = 0                      # steps run and dropped to retake it (lookback)
     retakes: int = 0                      # times it was retaken
+    rebuild: int = 0                      # steps held after it (with it): a run resumed
+    #                                       after it simulates them again (robust steps)
     # non-Hertzian tables of the step (each distinct one once): positions, and those whose
     # elastic-strip problem did not settle (KPTable.unsettled)
     contact_positions: int = 0
@@ -573,6 +575,8 @@ class _Taken:
 
 
 MAX_RETAKES = 3  # a step is retaken at most this often: each retake reruns the steps after it
+HELD = 2  # steps kept in memory, in multiples of run.step_lookback: after a retake the
+#           window of the last step_lookback steps is filled again from the older ones
 
 
 def _lookback(case: Case) -> int:
@@ -607,6 +611,22 @@ def _retaken(case: Case, window: list[_Taken], step: StepResult, seconds: float,
                       remaining=old.remaining, cap=redo[1])
     again = dataclasses.replace(again, dropped=dropped, retakes=old.step.retakes + 1)
     return dataclasses.replace(old, step=again, seconds=spent + time.perf_counter() - t0)
+
+
+def _retake_in_reach(case: Case, held: list[_Taken], step: StepResult, seconds: float,
+                     kept: float | None, pool: Executor | None
+                     ) -> tuple[_Taken | None, list[_Taken]]:
+    """:func:`_retaken` over the last ``run.step_lookback`` steps of ``held`` (the steps in
+    memory, oldest first, after a step of ``kept`` m); returns the retaken step (or None)
+    and the steps held before it. The window is the last steps whether or not one of them
+    was retaken: after a retake the steps before the retaken one stay within reach of the
+    next, as they are for a run resumed there (which simulates again the steps the whole
+    run held, ``StepResult.rebuild``)."""
+    reach = held[-_lookback(case):]
+    before = held[:len(held) - len(reach)]
+    again = _retaken(case, reach, step, seconds, before[-1].step.distance if before else kept,
+                     pool)
+    return again, before + reach
 
 
 def _failed(exc: PhysicsError, index: int, distance: float, limits, end: dict | None
@@ -713,17 +733,19 @@ def iter_steps(case: Case, profiles: dict[str, Profile], first: int = 1,
                                  after_retake=after_retake, displaced=displaced, approach=bound)
                 now = _Taken(step, time.perf_counter() - t0, rails, previous, remaining,
                              distance, before)
-                again = (_retaken(case, window, step, now.seconds, kept, pool)
-                         if window and lookback else None)
+                again, window = (_retake_in_reach(case, window, step, now.seconds, kept, pool)
+                                 if window and lookback else (None, window))
             except PhysicsError as exc:  # say how far the run got
                 raise _failed(exc, index, distance, limits, end) from None
             now = now if again is None else again
             approach = _approach_after(case, approach, now, None if again is None else step,
                                        distance)
-            now = dataclasses.replace(now, step=dataclasses.replace(now.step, approach=approach))
+            rebuild = min(len(window) + 1, HELD * lookback)  # held after it, with it
+            now = dataclasses.replace(now, step=dataclasses.replace(now.step, approach=approach,
+                                                                    rebuild=rebuild))
             window.append(now)
             yield now.step, now.seconds
-            while len(window) > lookback:  # out of reach of a retake from now on
+            while len(window) > HELD * lookback:  # out of reach of any retake from now on
                 kept = window.pop(0).step.distance
             step, index = now.step, now.step.index + 1
             profiles, tables = step.profiles_after, step.tables_after
@@ -784,6 +806,7 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
     check_inputs(case)
     remove_stale_parts(path)  # left by a run that was killed while writing
     from wearsim.results.runfile import (
+        held_steps,
         read_last_steps,
         read_run_end,
         step_distances,
@@ -793,7 +816,8 @@ def run_case(case: Case, path, *, resume: bool = False, force: bool = False,
     if done and (read_run_end(path) or {}).get("limit"):
         return path  # the run ended at a limit: its interpolated mileage stays as it is
     distances = step_distances(path) if done else []
-    stored = read_last_steps(path, _lookback(case)) if done else ()  # it may retake them
+    # the steps the whole run held there, which it may retake or refill its window from
+    stored = read_last_steps(path, held_steps(path, _lookback(case))) if done else ()
     before = distances[:len(distances) - len(stored)]
     # keep_history last: the histories of the run's last step are written once, when the
     # run ends (also by a failure or Ctrl-C), not with every step and removed again
