@@ -76,6 +76,22 @@ def test_after_a_failed_write_nothing_more_is_written(monkeypatch):
     assert len(calls) == 1
 
 
+def test_a_write_cut_short_by_an_interrupt_is_tried_again_by_the_final_flush(monkeypatch):
+    calls = []
+
+    def interrupted_once(path, steps, case, histories):
+        calls.append([s.index for s, _ in steps])
+        if len(calls) == 1:
+            raise KeyboardInterrupt  # Ctrl-C or SIGTERM while the file was being copied
+
+    monkeypatch.setattr(writer_module, "append_steps", interrupted_once)
+    w = RunFileWriter("run.h5", None, False)
+    with pytest.raises(KeyboardInterrupt):
+        w.add(SimpleNamespace(index=5))
+    w.flush()  # the run's final flush
+    assert calls == [[5], [5]]
+
+
 def _content(path):
     out = {}
     with h5py.File(path) as f:

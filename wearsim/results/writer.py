@@ -69,7 +69,9 @@ class RunFileWriter:
 
     def flush(self) -> None:
         """Write the steps held (one copy of the file), if any; after a write that failed
-        (its error raised), nothing more: the file stays as it was before it."""
+        (its error raised), nothing more: the file stays as it was before it. A write cut
+        short by Ctrl-C or SIGTERM leaves the file as it was too, and the run's final flush
+        tries it again."""
         if not self._pending or self._failed:
             return
         start = time.perf_counter()
@@ -81,6 +83,8 @@ class RunFileWriter:
                                 histories=self.histories)
             else:
                 append_steps(self.path, steps, self.case, self.histories)
+        except KeyboardInterrupt:
+            raise  # the steps stay held: the final flush writes them
         except BaseException:
             self._failed = True
             raise
